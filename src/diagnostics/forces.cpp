@@ -1,0 +1,40 @@
+#include "diagnostics/forces.hpp"
+
+namespace isph {
+
+WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wall,
+                     const ViscousTerm& viscous, const ForceScales& c, double level) {
+  WallForce f;
+  const double pair_scale = c.mass * c.volume / c.density;
+  // Few particles belong to walls: a serial loop in particle order is cheap and deterministic.
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    if (s.wall[b] != wall) continue;
+    for (std::int64_t k = list.offset[b]; k < list.offset[b + 1]; ++k) {
+      const std::int32_t a = list.index[k];
+      if (s.kind[a] != Kind::fluid) continue;
+      const double r_ab_x = -list.dx[k], r_ab_y = -list.dy[k];  // list holds r_b - r_a here
+      const double w = pair_scale * (s.p[a] + s.p[b] - 2 * level) * list.F[k];
+      f.pressure_x += w * r_ab_x;
+      f.pressure_y += w * r_ab_y;
+      double ax = 0, ay = 0;
+      viscous.pair(s.u[a] - s.u[b], s.v[a] - s.v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], ax, ay);
+      f.viscous_x -= c.mass * ax;
+      f.viscous_y -= c.mass * ay;
+    }
+  }
+  return f;
+}
+
+double mean_edge_pressure(const ParticleStore& s, Wall wall) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (s.wall[a] == wall && s.kind[a] == Kind::edge) {
+      sum += s.p[a];
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+
+}  // namespace isph

@@ -1,0 +1,35 @@
+// Force of the fluid on a wall (the body or the plates), from the same pair interactions the
+// fluid feels (Eqs. 10 and 12): the pair force on wall particle b from fluid particle a is minus
+// the force on a from b, so the sums conserve momentum exactly.
+//
+// Cd = 2 F_x / (rho U0^2 D), Cl = 2 F_y / (rho U0^2 D) (equations.md). The driving body force
+// acts on the fluid only, so the mean pressure gradient it replaces adds nothing here.
+#pragma once
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+#include "sph/operators.hpp"
+
+namespace isph {
+
+struct WallForce {
+  double pressure_x = 0, pressure_y = 0, viscous_x = 0, viscous_y = 0;
+  double x() const { return pressure_x + viscous_x; }
+  double y() const { return pressure_y + viscous_y; }
+};
+
+struct ForceScales {
+  double mass, volume, density;
+};
+
+/// Force of the fluid on every particle of `wall`, the pressure measured from `pressure_level`.
+/// The symmetric gradient (Eq. 10) pairs p_a + p_b, and sum over fluid-wall pairs of
+/// grad W is only approximately zero (the discrete form of the closed-surface integral of n),
+/// so a constant added to p would leak into F; measuring p from a level that moves with it
+/// (mean_edge_pressure of the same wall) makes F independent of the free pressure level.
+WallForce wall_force(const NeighbourList& list, const ParticleStore& particles, Wall wall,
+                     const ViscousTerm& viscous, const ForceScales& scales, double pressure_level);
+
+/// Mean pressure over the edge particles of `wall`.
+double mean_edge_pressure(const ParticleStore& particles, Wall wall);
+
+}  // namespace isph

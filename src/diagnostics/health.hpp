@@ -1,0 +1,21 @@
+// Blow-up detection: a NaN, a speed far above any physical value, or a fluid particle inside a
+// wall or the body ends the run before the bad state is written out as data.
+#pragma once
+#include <optional>
+#include <string>
+
+#include "geometry/body.hpp"
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+struct HealthLimits {
+  double max_speed;       // [length/time]
+  double half_height;     // plates at +- half_height
+  const Body* body;       // may be null
+};
+
+/// A message describing the first problem found, or nothing if the state is sound.
+std::optional<std::string> check_health(const ParticleStore& particles, const HealthLimits& limits);
+
+}  // namespace isph

@@ -1,0 +1,15 @@
+#include "forcing/flow_rate.hpp"
+
+#include "util/parallel.hpp"
+
+namespace isph {
+
+double bulk_velocity(const ParticleStore& s, const std::vector<double>& u, double volume,
+                     double channel_area) {
+  const double sum = deterministic_sum(s.size(), [&](std::size_t a) {
+    return s.kind[a] == Kind::fluid ? u[a] : 0.0;
+  });
+  return sum * volume / channel_area;
+}
+
+}  // namespace isph

@@ -1,0 +1,32 @@
+// Constant flow rate (paper section 3.1): the body force F_e is set every step so that the
+// bulk velocity U_b = Q/H stays at U0. Q/H is measured as the volume integral of u over the
+// channel divided by its area H L: sum_fluid u_a V / (H L). Walls and the body carry u = 0, so
+// this is exactly the cross-section flow rate averaged along x (incompressibility makes Q
+// independent of x), and it is not the plain particle mean, which is larger by
+// H L / (N_fluid V).
+#pragma once
+#include <vector>
+
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+/// U_b = sum_fluid u_a V / (H L).
+double bulk_velocity(const ParticleStore& particles, const std::vector<double>& u, double volume,
+                     double channel_area);
+
+class FlowRateControl {
+public:
+  /// `fluid_fraction` = N_fluid V / (H L): how much a uniform acceleration moves U_b.
+  FlowRateControl(double target_bulk_velocity, double fluid_fraction)
+      : target_(target_bulk_velocity), fluid_fraction_(fluid_fraction) {}
+  /// F_e that brings U_b from `bulk_before_forcing` to U0 within one step of length dt.
+  double body_force(double bulk_before_forcing, double dt) const {
+    return (target_ - bulk_before_forcing) / (dt * fluid_fraction_);
+  }
+
+private:
+  double target_, fluid_fraction_;
+};
+
+}  // namespace isph

@@ -1,0 +1,36 @@
+// Bluff bodies centred at the origin (paper Fig. 1): a circle of diameter D or a square of side
+// D. A body supplies its surface as edge particles with outward normals, and dummy particles in
+// concentric layers dr apart behind the surface (paper section 2.3: one edge layer and four
+// dummy layers).
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace isph {
+
+struct WallPoint {
+  double x, y;    // position
+  double nx, ny;  // outward unit normal of the surface nearest to it (into the fluid)
+};
+
+class Body {
+public:
+  virtual ~Body() = default;
+  /// Distance to the surface, positive outside the body (in the fluid).
+  virtual double signed_distance(double x, double y) const = 0;
+  /// The surface point nearest to (x, y).
+  virtual WallPoint closest_surface_point(double x, double y) const = 0;
+  /// One layer of edge particles on the surface, spacing close to dr.
+  virtual std::vector<WallPoint> edge_points(double dr) const = 0;
+  /// `layers` layers of dummy particles inside, dr apart (fewer if the body is thin).
+  virtual std::vector<WallPoint> dummy_points(double dr, int layers) const = 0;
+  virtual double area() const = 0;
+  /// x of the rear face (where the recirculation length is measured from).
+  virtual double rear_x() const = 0;
+};
+
+/// 'circle' or 'square' of size `diameter`; 'none' gives nullptr (an empty channel).
+std::unique_ptr<Body> make_body(const std::string& shape, double diameter);
+
+}  // namespace isph

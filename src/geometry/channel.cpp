@@ -1,0 +1,89 @@
+#include "geometry/channel.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace isph {
+
+Channel build_channel(const Parameters& prm) {
+  const auto& g = prm.geometry;
+  Channel ch;
+  ch.height = g.channel_height;
+  ch.body = make_body(g.body, g.diameter);
+  const double dr = g.dr, half_h = 0.5 * g.channel_height;
+  const long nx = std::lround(prm.domain_length() / dr);
+  const long ny = std::lround(g.channel_height / dr);
+  ch.box.x_min = -g.upstream_length;
+  ch.box.length_x = prm.domain_length();
+  ch.box.y_min = -half_h - (g.wall_layers + 1) * dr;
+  ch.box.length_y = g.channel_height + 2 * (g.wall_layers + 1) * dr;
+  ParticleStore& s = ch.particles;
+
+  // Fluid: lattice rows strictly between the plates, clear of the body.
+  for (long j = 1; j < ny; ++j) {
+    for (long i = 0; i < nx; ++i) {
+      const double x = -g.upstream_length + i * dr, y = -half_h + j * dr;
+      if (ch.body && ch.body->signed_distance(x, y) < g.fluid_clearance * dr - 1e-12) continue;
+      s.push_back(x, y, Kind::fluid, Wall::none, -1, 0, 0);
+    }
+  }
+  // Plates: edge particles on y = -H/2 and +H/2, dummies below / above on the same vertical.
+  const double target_x = ch.box.wrap_x(0.5 * prm.domain_length());
+  double best = std::numeric_limits<double>::max();
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1.0 : 1.0;
+    const Wall wall = side == 0 ? Wall::bottom_plate : Wall::top_plate;
+    for (long i = 0; i < nx; ++i) {
+      const double x = -g.upstream_length + i * dr;
+      const std::int64_t edge = static_cast<std::int64_t>(s.size());
+      s.push_back(x, sign * half_h, Kind::edge, wall, -1, 0, -sign);
+      if (side == 0 && std::fabs(x - target_x) < best) {
+        best = std::fabs(x - target_x);
+        ch.pressure_reference_id = edge;
+      }
+      for (int k = 1; k <= g.wall_layers; ++k)
+        s.push_back(x, sign * (half_h + k * dr), Kind::dummy, wall, edge, 0, -sign);
+    }
+  }
+  // Body: edge layer on the surface, dummy layers inside, each dummy owned by the edge
+  // particle nearest to the surface point on its normal.
+  if (ch.body) {
+    const std::int64_t first_edge = static_cast<std::int64_t>(s.size());
+    for (const auto& e : ch.body->edge_points(dr))
+      s.push_back(e.x, e.y, Kind::edge, Wall::body, -1, e.nx, e.ny);
+    const std::int64_t end_edge = static_cast<std::int64_t>(s.size());
+    for (const auto& d : ch.body->dummy_points(dr, g.wall_layers)) {
+      const WallPoint foot = ch.body->closest_surface_point(d.x, d.y);
+      std::int64_t owner = first_edge;
+      double nearest = std::numeric_limits<double>::max();
+      for (std::int64_t e = first_edge; e < end_edge; ++e) {
+        const double dist = std::hypot(s.x[e] - foot.x, s.y[e] - foot.y);
+        if (dist < nearest - 1e-12) {
+          nearest = dist;
+          owner = e;
+        }
+      }
+      s.push_back(d.x, d.y, Kind::dummy, Wall::body, owner, foot.nx, foot.ny);
+    }
+  }
+  s.refresh_owner_indices();
+  return ch;
+}
+
+void print_particle_counts(std::ostream& out, const Parameters& p, const ParticleStore& s) {
+  out << "particles: fluid " << s.count(Kind::fluid) << ", edge " << s.count(Kind::edge)
+      << ", dummy " << s.count(Kind::dummy) << ", total " << s.size();
+  const auto& g = p.geometry;
+  const bool dr01 = std::fabs(g.dr - 0.1) < 1e-9, dr005 = std::fabs(g.dr - 0.05) < 1e-9;
+  const bool l28 = std::fabs(g.downstream_length - 28) < 1e-9;
+  const bool l98 = std::fabs(g.downstream_length - 98) < 1e-9;
+  const char* paper = nullptr;
+  if (g.body == "square" && dr01 && l28) paper = "15,608 / 682 / 2,648";
+  if (g.body == "circle" && dr01 && l28) paper = "15,632 / 662 / 2,648";
+  if (g.body == "square" && dr01 && l98) paper = "49,908 / 2,082 / 8,248";
+  if (g.body == "circle" && dr005 && l28) paper = "63,078 / 1,332 / 5,328";
+  if (paper) out << " (paper, fluid / edge / dummy: " << paper << ")";
+  out << "\n";
+}
+
+}  // namespace isph

@@ -1,0 +1,398 @@
+#include "input/parameters.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "input/namelist.hpp"
+
+namespace isph {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Where a key's value came from, for messages about consistency rules.
+struct Origin {
+  std::string source = "default";
+  int line = 0;
+};
+
+struct KeySpec {
+  std::string group, key, type, default_text, units, doc;
+  double min = -inf, max = inf;
+  bool min_exclusive = false;
+  std::vector<std::string> choices;
+  std::function<void(Parameters&, const NamelistEntry&)> assign;
+  std::function<std::string(const Parameters&)> print;
+  std::string full() const { return group + "." + key; }
+};
+
+[[noreturn]] void fail(const NamelistEntry& e, const std::string& message) {
+  throw InputError(e.source, e.line, e.group + "." + e.key, message);
+}
+
+double to_real(const NamelistEntry& e) {
+  if (e.quoted) fail(e, "expected a real number, got the string '" + e.value + "'");
+  std::string text = e.value;
+  for (char& c : text)
+    if (c == 'd' || c == 'D') c = 'e';  // Fortran double-precision exponent
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v))
+    fail(e, "expected a real number, got '" + e.value + "'");
+  return v;
+}
+
+long to_integer(const NamelistEntry& e) {
+  if (e.quoted) fail(e, "expected an integer, got the string '" + e.value + "'");
+  char* end = nullptr;
+  const long v = std::strtol(e.value.c_str(), &end, 10);
+  if (e.value.empty() || *end != '\0') fail(e, "expected an integer, got '" + e.value + "'");
+  return v;
+}
+
+bool to_logical(const NamelistEntry& e) {
+  std::string v;
+  for (char c : e.value) v += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (!e.quoted) {
+    if (v == ".true." || v == "t" || v == ".t." || v == "true") return true;
+    if (v == ".false." || v == "f" || v == ".f." || v == "false") return false;
+  }
+  fail(e, "expected a logical (.true. or .false.), got '" + e.value + "'");
+}
+
+std::string format_real(double v) {
+  std::ostringstream out;
+  out << std::setprecision(15) << v;
+  std::string s = out.str();
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  return s;
+}
+
+void check_range(const KeySpec& spec, const NamelistEntry& e, double v) {
+  const bool low = spec.min_exclusive ? v <= spec.min : v < spec.min;
+  if (low || v > spec.max) {
+    std::ostringstream msg;
+    msg << "value " << e.value << " out of range: must be " << (spec.min_exclusive ? "> " : ">= ")
+        << spec.min;
+    if (spec.max < inf) msg << " and <= " << spec.max;
+    fail(e, msg.str());
+  }
+}
+
+template <class Section>
+KeySpec real_key(std::string group, std::string key, Section Parameters::*section,
+                 double Section::*field, double def, double min, double max, bool min_exclusive,
+                 std::string units, std::string doc) {
+  KeySpec spec{group, key, "real", format_real(def), units, doc, min, max, min_exclusive, {}, {}, {}};
+  spec.assign = [=](Parameters& p, const NamelistEntry& e) {
+    const double v = to_real(e);
+    check_range(spec, e, v);
+    (p.*section).*field = v;
+  };
+  spec.print = [=](const Parameters& p) { return format_real((p.*section).*field); };
+  return spec;
+}
+
+template <class Section, class Int>
+KeySpec integer_key(std::string group, std::string key, Section Parameters::*section,
+                    Int Section::*field, long def, double min, double max, std::string units,
+                    std::string doc) {
+  KeySpec spec{group, key, "integer", std::to_string(def), units, doc, min, max, false, {}, {}, {}};
+  spec.assign = [=](Parameters& p, const NamelistEntry& e) {
+    const long v = to_integer(e);
+    check_range(spec, e, static_cast<double>(v));
+    (p.*section).*field = static_cast<Int>(v);
+  };
+  spec.print = [=](const Parameters& p) { return std::to_string((p.*section).*field); };
+  return spec;
+}
+
+template <class Section>
+KeySpec logical_key(std::string group, std::string key, Section Parameters::*section,
+                    bool Section::*field, bool def, std::string doc) {
+  KeySpec spec{group, key, "logical", def ? ".true." : ".false.", "", doc, -inf, inf, false, {},
+               {}, {}};
+  spec.assign = [=](Parameters& p, const NamelistEntry& e) { (p.*section).*field = to_logical(e); };
+  spec.print = [=](const Parameters& p) { return (p.*section).*field ? ".true." : ".false."; };
+  return spec;
+}
+
+template <class Section>
+KeySpec string_key(std::string group, std::string key, Section Parameters::*section,
+                   std::string Section::*field, std::string def, std::vector<std::string> choices,
+                   std::string doc) {
+  KeySpec spec{group, key, "string", "'" + def + "'", "", doc, -inf, inf, false, choices, {}, {}};
+  spec.assign = [=](Parameters& p, const NamelistEntry& e) {
+    std::string v = e.value;
+    if (!choices.empty()) {
+      for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      bool ok = false;
+      for (const auto& c : choices) ok = ok || c == v;
+      if (!ok) {
+        std::string list;
+        for (const auto& c : choices) list += (list.empty() ? "'" : ", '") + c + "'";
+        fail(e, "'" + e.value + "' is not one of " + list);
+      }
+    }
+    (p.*section).*field = v;
+  };
+  spec.print = [=](const Parameters& p) { return "'" + (p.*section).*field + "'"; };
+  return spec;
+}
+
+// Every key isph reads. Order here is the order of --help and of parameters.nml.
+const std::vector<KeySpec>& key_table() {
+  using P = Parameters;
+  static const std::vector<KeySpec> table = {
+      string_key("geometry", "body", &P::geometry, &GeometryParams::body, "circle",
+                 {"circle", "square", "none"}, "bluff body centred at the origin"),
+      real_key("geometry", "diameter", &P::geometry, &GeometryParams::diameter, 1.0, 0, inf, true,
+               "length", "body diameter or square side D"),
+      real_key("geometry", "channel_height", &P::geometry, &GeometryParams::channel_height, 5.0, 0,
+               inf, true, "length", "distance H between the plates (y = -H/2, +H/2)"),
+      real_key("geometry", "upstream_length", &P::geometry, &GeometryParams::upstream_length, 3.0,
+               0, inf, false, "length", "periodic domain starts at x = -upstream_length"),
+      real_key("geometry", "downstream_length", &P::geometry, &GeometryParams::downstream_length,
+               28.0, 0, inf, true, "length", "periodic domain ends at x = L_D"),
+      real_key("geometry", "dr", &P::geometry, &GeometryParams::dr, 0.1, 0, inf, true, "length",
+               "initial particle spacing; H, upstream_length and the domain length must be multiples"),
+      integer_key("geometry", "wall_layers", &P::geometry, &GeometryParams::wall_layers, 4, 1, 10,
+                  "", "dummy particle layers behind each wall's edge layer (paper: 4)"),
+      real_key("geometry", "fluid_clearance", &P::geometry, &GeometryParams::fluid_clearance, 0.5,
+               0, 1.5, false, "dr", "lattice points nearer the body surface than this are not fluid"),
+      real_key("physics", "reynolds", &P::physics, &PhysicsParams::reynolds, 20.0, 0, inf, true, "",
+               "Re = U0 D / nu"),
+      real_key("physics", "bulk_velocity", &P::physics, &PhysicsParams::bulk_velocity, 1.0, 0, inf,
+               true, "length/time", "U0 = Q/H held by the driving force"),
+      real_key("physics", "density", &P::physics, &PhysicsParams::density, 1.0, 0, inf, true,
+               "mass/length^2", "fluid density rho"),
+      string_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, "lee2007", {"lee2007"},
+                 "time integration scheme: 'lee2007' is the paper's projection scheme"),
+      string_key("scheme", "kernel", &P::scheme, &SchemeParams::kernel, "quintic",
+                 {"quintic", "cubic", "wendland2"},
+                 "quintic spline (support 3h), cubic spline or Wendland C2 (support 2h)"),
+      real_key("scheme", "h_over_dr", &P::scheme, &SchemeParams::h_over_dr, 1.3, 0.5, 3.0, false,
+               "", "smoothing length h over dr; the support must fit in the wall layers"),
+      string_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, "monaghan",
+                 {"monaghan", "morris"}, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
+      string_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure,
+                 "copy_normal", {"copy_normal"},
+                 "dummy pressure rule: copy the edge particle's along the wall normal (paper)"),
+      real_key("scheme", "eta2_factor", &P::scheme, &SchemeParams::eta2_factor, 0.01, 0, 1, true,
+               "", "eta^2 = eta2_factor h^2 in the viscous and Laplacian denominators"),
+      real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
+               "end time (the paper runs to 520)"),
+      real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",
+               "C_cfl: dt <= C_cfl h / max(max|u|, U0)"),
+      real_key("time", "force_coeff", &P::time, &TimeParams::force_coeff, 0.25, 0, 1, true, "",
+               "C_f: dt <= C_f sqrt(h / max|f|)"),
+      real_key("time", "visc_coeff", &P::time, &TimeParams::visc_coeff, 0.125, 0, 1, true, "",
+               "C_nu: dt <= C_nu h^2 / nu"),
+      real_key("time", "dt_max", &P::time, &TimeParams::dt_max, 1.0, 0, inf, true, "time",
+               "upper bound on dt"),
+      string_key("time", "initial_velocity", &P::time, &TimeParams::initial_velocity, "poiseuille",
+                 {"poiseuille", "rest"}, "fluid starts with the Poiseuille profile of U0, or at rest"),
+      integer_key("time", "sort_interval", &P::time, &TimeParams::sort_interval, 20, 1, 1e6, "steps",
+                  "steps between reorderings of the particles by cell"),
+      integer_key("time", "max_steps", &P::time, &TimeParams::max_steps, 0, 0, 1e12, "steps",
+                  "stop after this many steps (0: no limit)"),
+      logical_key("steady", "enabled", &P::steady, &SteadyParams::enabled, true,
+                  "stop once Cd, Cl and the bulk velocity are steady"),
+      real_key("steady", "window", &P::steady, &SteadyParams::window, 5.0, 0, inf, true, "time",
+               "length of each of the two averaging windows compared"),
+      real_key("steady", "tolerance", &P::steady, &SteadyParams::tolerance, 1e-3, 0, 1, true, "",
+               "steady when successive window means of Cd, Cl (over |Cd|) and U_bulk (over U0) "
+               "differ by less than this"),
+      real_key("steady", "t_min", &P::steady, &SteadyParams::t_min, 0.0, 0, inf, false, "time",
+               "never declare steady before this time"),
+      real_key("ppe", "tolerance", &P::ppe, &PpeParams::tolerance, 1e-8, 0, 1, true, "",
+               "BiCGSTAB relative residual tolerance"),
+      integer_key("ppe", "max_iterations", &P::ppe, &PpeParams::max_iterations, 200, 1, 100000, "",
+                  "BiCGSTAB iteration limit (reaching it stops the run)"),
+      real_key("ppe", "amg_strong_threshold", &P::ppe, &PpeParams::amg_strong_threshold, 0.25, 0,
+               1, true, "", "BoomerAMG strength threshold"),
+      integer_key("ppe", "amg_coarsen_type", &P::ppe, &PpeParams::amg_coarsen_type, 10, 0, 22, "",
+                  "BoomerAMG coarsening (10 = HMIS)"),
+      integer_key("ppe", "amg_interp_type", &P::ppe, &PpeParams::amg_interp_type, 6, 0, 18, "",
+                  "BoomerAMG interpolation (6 = extended+i)"),
+      integer_key("ppe", "amg_pmax", &P::ppe, &PpeParams::amg_pmax, 4, 0, 100, "",
+                  "BoomerAMG interpolation truncation: max elements per row"),
+      string_key("output", "directory", &P::output, &OutputParams::directory, "", {},
+                 "output folder ('' = runs/<input file name without .nml>)"),
+      integer_key("output", "force_interval", &P::output, &OutputParams::force_interval, 1, 1, 1e9,
+                  "steps", "steps between rows of forces.csv"),
+      real_key("output", "snapshot_interval", &P::output, &OutputParams::snapshot_interval, 0.0, 0,
+               inf, false, "time", "time between HDF5 snapshots (0: none)"),
+      real_key("output", "restart_interval", &P::output, &OutputParams::restart_interval, 50.0, 0,
+               inf, false, "time", "time between restart files (0: only at the end)"),
+      real_key("output", "progress_interval", &P::output, &OutputParams::progress_interval, 15.0, 0,
+               inf, true, "s", "wall seconds between progress lines on stderr"),
+      logical_key("output", "momentum_budget", &P::output, &OutputParams::momentum_budget, true,
+                  "report the global momentum budget (driving force vs wall forces)"),
+      real_key("stability", "max_speed_factor", &P::stability, &StabilityParams::max_speed_factor,
+               20.0, 1, inf, false, "",
+               "blow-up when any speed exceeds this times U0"),
+      string_key("restart", "file", &P::restart, &RestartParams::file, "", {},
+                 "continue from this restart.h5 ('' = fresh start)"),
+  };
+  return table;
+}
+
+const KeySpec* find_key(const std::string& group, const std::string& key) {
+  for (const auto& s : key_table())
+    if (s.group == group && s.key == key) return &s;
+  return nullptr;
+}
+
+bool is_group(const std::string& group) {
+  for (const auto& s : key_table())
+    if (s.group == group) return true;
+  return false;
+}
+
+void apply(Parameters& p, const NamelistEntry& e, std::map<std::string, Origin>& origins) {
+  if (!is_group(e.group))
+    throw InputError(e.source, e.line, "", "unknown group '&" + e.group + "'");
+  const KeySpec* spec = find_key(e.group, e.key);
+  if (!spec) fail(e, "unknown key in group '&" + e.group + "'");
+  spec->assign(p, e);
+  origins[spec->full()] = {e.source, e.line};
+}
+
+bool is_multiple(double length, double dr) {
+  const double n = length / dr;
+  return std::fabs(n - std::round(n)) < 1e-6 * std::max(1.0, n);
+}
+
+// Rules that tie keys together, each reported at the key whose value breaks it.
+void check_consistency(const Parameters& p, const std::map<std::string, Origin>& origins) {
+  auto broken = [&](const std::string& key, const std::string& message) {
+    auto it = origins.find(key);
+    const Origin o = it == origins.end() ? Origin{} : it->second;
+    throw InputError(o.source, o.line, key, message);
+  };
+  const auto& g = p.geometry;
+  if (!is_multiple(g.channel_height, g.dr))
+    broken("geometry.dr", "channel_height must be a whole number of dr");
+  if (!is_multiple(g.upstream_length, g.dr))
+    broken("geometry.dr", "upstream_length must be a whole number of dr (the lattice is aligned "
+                          "with the body centre)");
+  if (!is_multiple(p.domain_length(), g.dr))
+    broken("geometry.dr", "upstream_length + downstream_length must be a whole number of dr");
+  const double support = kernel_support_over_h(p.scheme.kernel) * p.scheme.h_over_dr;
+  if (support > g.wall_layers + 1e-9) {
+    std::ostringstream msg;
+    msg << "kernel support " << support << " dr exceeds the " << g.wall_layers
+        << " dummy layers: wall particles would have truncated support";
+    broken("scheme.h_over_dr", msg.str());
+  }
+  if (p.domain_length() < 3 * support * g.dr)
+    broken("geometry.downstream_length", "the periodic domain must span at least three kernel "
+                                         "supports");
+  if (g.channel_height < 4 * g.dr) broken("geometry.channel_height", "must be at least 4 dr");
+  if (g.body != "none") {
+    if (g.diameter < 2 * g.dr) broken("geometry.diameter", "the body must be at least 2 dr wide");
+    if (g.diameter + 4 * g.dr > g.channel_height)
+      broken("geometry.diameter", "the body must leave at least 2 dr of fluid above and below it");
+    if (g.upstream_length < 0.5 * g.diameter + support * g.dr ||
+        g.downstream_length < 0.5 * g.diameter + support * g.dr)
+      broken("geometry.upstream_length",
+             "the body must lie inside the periodic domain with a kernel support to spare");
+  }
+  if (!p.restart.file.empty() && !std::filesystem::is_regular_file(p.restart.file))
+    broken("restart.file", "no such file: '" + p.restart.file + "'");
+}
+
+Parameters defaults() {
+  Parameters p{};
+  for (const auto& s : key_table()) {
+    NamelistEntry e{s.group, s.key, s.default_text, false, "default", 0};
+    if (s.type == "string") {
+      e.value = s.default_text.substr(1, s.default_text.size() - 2);
+      e.quoted = true;
+    }
+    s.assign(p, e);
+  }
+  return p;
+}
+
+Parameters resolve(const Namelist* file, const std::vector<std::string>& overrides,
+                   const std::string& path) {
+  Parameters p = defaults();
+  std::map<std::string, Origin> origins;
+  if (file) {
+    for (const auto& g : file->groups)
+      if (!is_group(g.name)) throw InputError(g.source, g.line, "", "unknown group '&" + g.name + "'");
+    std::set<std::string> seen;
+    for (const auto& e : file->entries) {
+      if (!seen.insert(e.group + "." + e.key).second) fail(e, "given more than once");
+      apply(p, e, origins);
+    }
+  }
+  for (size_t i = 0; i < overrides.size(); ++i)
+    apply(p, parse_override(overrides[i], static_cast<int>(i) + 1), origins);
+  p.input_path = path;
+  if (p.output.directory.empty()) {
+    const std::string stem = path.empty() ? "default" : std::filesystem::path(path).stem().string();
+    p.output.directory = "runs/" + stem;
+  }
+  check_consistency(p, origins);
+  return p;
+}
+
+}  // namespace
+
+double kernel_support_over_h(const std::string& kernel) { return kernel == "quintic" ? 3.0 : 2.0; }
+
+Parameters load_parameters(const std::string& path, const std::vector<std::string>& overrides) {
+  const Namelist nml = read_namelist_file(path);
+  return resolve(&nml, overrides, path);
+}
+
+Parameters default_parameters(const std::vector<std::string>& overrides) {
+  return resolve(nullptr, overrides, "");
+}
+
+void write_parameters(std::ostream& out, const Parameters& p) {
+  std::string group;
+  for (const auto& s : key_table()) {
+    if (s.group != group) {
+      if (!group.empty()) out << "/\n\n";
+      group = s.group;
+      out << "&" << group << "\n";
+    }
+    out << "  " << std::left << std::setw(22) << s.key << " = " << s.print(p) << "\n";
+  }
+  out << "/\n";
+}
+
+void print_key_reference(std::ostream& out) {
+  std::string group;
+  for (const auto& s : key_table()) {
+    if (s.group != group) {
+      group = s.group;
+      out << "\n&" << group << "\n";
+    }
+    out << "  " << s.key << " (" << s.type;
+    if (!s.units.empty()) out << ", " << s.units;
+    out << ") default " << s.default_text;
+    if (!s.choices.empty()) {
+      out << ", one of";
+      for (const auto& c : s.choices) out << " '" << c << "'";
+    }
+    if (s.min > -inf || s.max < inf) {
+      out << ", " << (s.min_exclusive ? "> " : ">= ") << s.min;
+      if (s.max < inf) out << ", <= " << s.max;
+    }
+    out << "\n      " << s.doc << "\n";
+  }
+}
+
+}  // namespace isph

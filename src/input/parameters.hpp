@@ -1,0 +1,116 @@
+// The run's parameters: one table of every namelist key (type, default, range, units, doc),
+// the typed structure the solver reads, and the checks that tie keys together.
+#pragma once
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace isph {
+
+struct GeometryParams {
+  std::string body;          // 'circle', 'square' or 'none'
+  double diameter;           // D [length]
+  double channel_height;     // H, plates at y = -H/2, +H/2 [length]
+  double upstream_length;    // periodic x from -upstream_length ... [length]
+  double downstream_length;  // ... to +downstream_length (L_D) [length]
+  double dr;                 // initial lattice spacing [length]
+  int wall_layers;           // dummy layers behind each edge layer
+  double fluid_clearance;    // lattice points closer than this (in dr) to the body are dropped
+};
+
+struct PhysicsParams {
+  double reynolds;       // Re = U0 D / nu
+  double bulk_velocity;  // U0 = Q/H [length/time]
+  double density;        // rho [mass/length^2]
+};
+
+struct SchemeParams {
+  std::string scheme;         // 'lee2007'
+  std::string kernel;         // 'quintic', 'cubic', 'wendland2'
+  double h_over_dr;           // smoothing length over dr
+  std::string viscous;        // 'monaghan' or 'morris'
+  std::string wall_pressure;  // 'copy_normal'
+  double eta2_factor;         // eta^2 = eta2_factor h^2
+};
+
+struct TimeParams {
+  double t_end;
+  double cfl;          // C_cfl in dt <= C_cfl h / max|u|
+  double force_coeff;  // C_f in dt <= C_f sqrt(h / max|f|)
+  double visc_coeff;   // C_nu in dt <= C_nu h^2 / nu
+  double dt_max;
+  std::string initial_velocity;  // 'poiseuille' or 'rest'
+  int sort_interval;             // steps between cell sorts of the particle store
+  long max_steps;                // 0: no limit
+};
+
+struct SteadyParams {
+  bool enabled;
+  double window;     // time units per averaging window
+  double tolerance;  // relative change of window means
+  double t_min;      // never stop before this time
+};
+
+struct PpeParams {
+  double tolerance;  // BiCGSTAB relative residual
+  int max_iterations;
+  double amg_strong_threshold;
+  int amg_coarsen_type;
+  int amg_interp_type;
+  int amg_pmax;
+};
+
+struct OutputParams {
+  std::string directory;     // '' = runs/<input file stem>
+  int force_interval;        // steps between rows of forces.csv
+  double snapshot_interval;  // time units, 0 = none
+  double restart_interval;   // time units, 0 = only at the end
+  double progress_interval;  // wall seconds between progress lines
+  bool momentum_budget;      // also report the global momentum budget
+};
+
+struct StabilityParams {
+  double max_speed_factor;  // blow-up when max|u| > factor * U0
+};
+
+struct RestartParams {
+  std::string file;  // continue from this restart state ('' = fresh start)
+};
+
+struct Parameters {
+  GeometryParams geometry;
+  PhysicsParams physics;
+  SchemeParams scheme;
+  TimeParams time;
+  SteadyParams steady;
+  PpeParams ppe;
+  OutputParams output;
+  StabilityParams stability;
+  RestartParams restart;
+  std::string input_path;    // the namelist this came from
+
+  double kinematic_viscosity() const {
+    return physics.bulk_velocity * geometry.diameter / physics.reynolds;
+  }
+  double smoothing_length() const { return scheme.h_over_dr * geometry.dr; }
+  double domain_length() const { return geometry.upstream_length + geometry.downstream_length; }
+};
+
+/// Reads `path`, applies `overrides` (`group.key=value`), checks every key, type, range and
+/// consistency rule. Throws InputError naming source, line and key.
+Parameters load_parameters(const std::string& path, const std::vector<std::string>& overrides);
+
+/// Parameters with every key at its default (for tests), then `overrides` applied.
+Parameters default_parameters(const std::vector<std::string>& overrides = {});
+
+/// Writes every key with its resolved value as a namelist (defaults included).
+void write_parameters(std::ostream& out, const Parameters& p);
+
+/// The key reference printed by `isph --help`.
+void print_key_reference(std::ostream& out);
+
+/// Support radius of the selected kernel in units of h.
+double kernel_support_over_h(const std::string& kernel);
+
+}  // namespace isph

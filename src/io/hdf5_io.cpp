@@ -1,0 +1,185 @@
+#include "io/hdf5_io.hpp"
+
+#include <hdf5.h>
+
+#include <functional>
+#include <stdexcept>
+
+#include "io/atomic_file.hpp"
+
+namespace isph {
+
+namespace {
+
+// Closes an HDF5 handle on scope exit.
+struct Handle {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~Handle() {
+    if (id >= 0) close(id);
+  }
+};
+
+template <class T>
+hid_t memory_type();
+template <>
+hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
+template <>
+hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
+template <>
+hid_t memory_type<std::int8_t>() { return H5T_NATIVE_INT8; }
+
+template <class T>
+void write_array(hid_t file, const std::string& name, const T* data, std::size_t n) {
+  const hsize_t dims[1] = {static_cast<hsize_t>(n)};
+  Handle space{H5Screate_simple(1, dims, nullptr), H5Sclose};
+  Handle set{H5Dcreate2(file, name.c_str(), memory_type<T>(), space.id, H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT), H5Dclose};
+  if (set.id < 0 || H5Dwrite(set.id, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    throw std::runtime_error("HDF5: cannot write dataset " + name);
+}
+
+template <class T>
+void write_array(hid_t file, const std::string& name, const std::vector<T>& data) {
+  write_array(file, name, data.data(), data.size());
+}
+
+template <class T>
+void write_scalar(hid_t file, const std::string& name, T value) {
+  write_array(file, name, &value, 1);
+}
+
+template <class T>
+std::vector<T> read_array(hid_t file, const std::string& name, const std::string& path) {
+  Handle set{H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (set.id < 0) throw std::runtime_error(path + ": no dataset '" + name + "'");
+  Handle space{H5Dget_space(set.id), H5Sclose};
+  hsize_t dims[1] = {0};
+  if (H5Sget_simple_extent_ndims(space.id) != 1) throw std::runtime_error(path + ": bad " + name);
+  H5Sget_simple_extent_dims(space.id, dims, nullptr);
+  std::vector<T> data(dims[0]);
+  if (dims[0] > 0 &&
+      H5Dread(set.id, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw std::runtime_error(path + ": cannot read " + name);
+  return data;
+}
+
+template <class T>
+T read_scalar(hid_t file, const std::string& name, const std::string& path) {
+  const auto v = read_array<T>(file, name, path);
+  if (v.size() != 1) throw std::runtime_error(path + ": '" + name + "' is not a scalar");
+  return v[0];
+}
+
+void write_particles(hid_t file, const ParticleStore& s, bool full) {
+  write_array(file, "x", s.x);
+  write_array(file, "y", s.y);
+  write_array(file, "u", s.u);
+  write_array(file, "v", s.v);
+  write_array(file, "p", s.p);
+  write_array(file, "kind", reinterpret_cast<const std::int8_t*>(s.kind.data()), s.size());
+  write_array(file, "id", s.id);
+  if (!full) return;
+  write_array(file, "wall", reinterpret_cast<const std::int8_t*>(s.wall.data()), s.size());
+  write_array(file, "owner_id", s.owner_id);
+  write_array(file, "normal_x", s.normal_x);
+  write_array(file, "normal_y", s.normal_y);
+}
+
+void create_and_fill(const std::string& path, const std::function<void(hid_t)>& fill) {
+  write_atomically(path, [&](const std::string& tmp) {
+    Handle file{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
+    if (file.id < 0) throw std::runtime_error("HDF5: cannot create " + tmp);
+    fill(file.id);
+  });
+}
+
+}  // namespace
+
+void write_snapshot(const std::string& path, const ParticleStore& s, double time) {
+  create_and_fill(path, [&](hid_t file) {
+    write_particles(file, s, false);
+    write_scalar(file, "time", time);
+  });
+}
+
+void write_restart(const std::string& path, const RestartState& st) {
+  create_and_fill(path, [&](hid_t file) {
+    write_particles(file, st.particles, true);
+    write_scalar(file, "time", st.time);
+    write_scalar(file, "step", st.step);
+    write_scalar(file, "body_force", st.body_force);
+    write_scalar(file, "max_acceleration", st.max_acceleration);
+    write_scalar(file, "next_snapshot_time", st.next_snapshot_time);
+    write_scalar(file, "snapshot_index", st.snapshot_index);
+    write_scalar(file, "next_restart_time", st.next_restart_time);
+    std::vector<double> t, cd, cl, bulk, force;
+    for (const auto& h : st.steady_history) {
+      t.push_back(h.t); cd.push_back(h.cd); cl.push_back(h.cl);
+      bulk.push_back(h.bulk); force.push_back(h.body_force);
+    }
+    write_array(file, "steady_t", t);
+    write_array(file, "steady_cd", cd);
+    write_array(file, "steady_cl", cl);
+    write_array(file, "steady_bulk", bulk);
+    write_array(file, "steady_body_force", force);
+  });
+}
+
+RestartState read_restart(const std::string& path) {
+  H5E_auto2_t old_handler;
+  void* old_data;
+  H5Eget_auto2(H5E_DEFAULT, &old_handler, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // report errors ourselves
+  struct Restore {
+    H5E_auto2_t h; void* d;
+    ~Restore() { H5Eset_auto2(H5E_DEFAULT, h, d); }
+  } restore{old_handler, old_data};
+  Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (file.id < 0) throw std::runtime_error(path + ": not an HDF5 file");
+  RestartState st;
+  ParticleStore& s = st.particles;
+  s.x = read_array<double>(file.id, "x", path);
+  s.y = read_array<double>(file.id, "y", path);
+  s.u = read_array<double>(file.id, "u", path);
+  s.v = read_array<double>(file.id, "v", path);
+  s.p = read_array<double>(file.id, "p", path);
+  const auto kind = read_array<std::int8_t>(file.id, "kind", path);
+  const auto wall = read_array<std::int8_t>(file.id, "wall", path);
+  s.id = read_array<std::int64_t>(file.id, "id", path);
+  s.owner_id = read_array<std::int64_t>(file.id, "owner_id", path);
+  s.normal_x = read_array<double>(file.id, "normal_x", path);
+  s.normal_y = read_array<double>(file.id, "normal_y", path);
+  const std::size_t n = s.x.size();
+  for (std::size_t len : {s.y.size(), s.u.size(), s.v.size(), s.p.size(), kind.size(), wall.size(),
+                          s.id.size(), s.owner_id.size(), s.normal_x.size(), s.normal_y.size()})
+    if (len != n) throw std::runtime_error(path + ": particle arrays differ in length");
+  s.kind.resize(n);
+  s.wall.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (kind[i] < 0 || kind[i] > 2 || wall[i] < 0 || wall[i] > 3)
+      throw std::runtime_error(path + ": bad particle kind or wall");
+    s.kind[i] = static_cast<Kind>(kind[i]);
+    s.wall[i] = static_cast<Wall>(wall[i]);
+  }
+  s.owner.assign(n, -1);
+  s.refresh_owner_indices();
+  st.time = read_scalar<double>(file.id, "time", path);
+  st.step = read_scalar<std::int64_t>(file.id, "step", path);
+  st.body_force = read_scalar<double>(file.id, "body_force", path);
+  st.max_acceleration = read_scalar<double>(file.id, "max_acceleration", path);
+  st.next_snapshot_time = read_scalar<double>(file.id, "next_snapshot_time", path);
+  st.snapshot_index = read_scalar<std::int64_t>(file.id, "snapshot_index", path);
+  st.next_restart_time = read_scalar<double>(file.id, "next_restart_time", path);
+  const auto t = read_array<double>(file.id, "steady_t", path);
+  const auto cd = read_array<double>(file.id, "steady_cd", path);
+  const auto cl = read_array<double>(file.id, "steady_cl", path);
+  const auto bulk = read_array<double>(file.id, "steady_bulk", path);
+  const auto force = read_array<double>(file.id, "steady_body_force", path);
+  for (std::size_t i = 0; i < t.size() && i < cd.size() && i < cl.size() && i < bulk.size() &&
+                          i < force.size(); ++i)
+    st.steady_history.push_back({t[i], cd[i], cl[i], bulk[i], force[i]});
+  return st;
+}
+
+}  // namespace isph

@@ -1,0 +1,35 @@
+// HDF5 files of the run: snapshots (positions, velocity, pressure, kind, id, time) that the
+// XDMF index lets ParaView open as a time series, and restart files holding everything a run
+// needs to continue bit for bit.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "diagnostics/steady_state.hpp"
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+/// Everything that determines the rest of a run besides the parameters.
+struct RestartState {
+  ParticleStore particles;
+  double time = 0;
+  std::int64_t step = 0;
+  double body_force = 0;         // F_e of the last step
+  double max_acceleration = 0;   // max |f| of the last step (Eq. 14)
+  double next_snapshot_time = 0;
+  std::int64_t snapshot_index = 0;
+  double next_restart_time = 0;
+  std::vector<SteadySample> steady_history;
+};
+
+/// Writes a snapshot file (atomically).
+void write_snapshot(const std::string& path, const ParticleStore& particles, double time);
+
+void write_restart(const std::string& path, const RestartState& state);
+
+/// Reads a restart file; throws std::runtime_error naming the file if it is not one.
+RestartState read_restart(const std::string& path);
+
+}  // namespace isph

@@ -1,0 +1,97 @@
+#include "io/output.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/atomic_file.hpp"
+#include "version.hpp"
+
+namespace isph {
+
+RunOutput::RunOutput(const Parameters& params)
+    : dir_(params.output.directory), budget_(params.output.momentum_budget) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error("cannot create output folder " + dir_ + ": " + ec.message());
+  std::ostringstream nml;
+  nml << "! isph " << code_version << "\n! resolved parameters of the run from '"
+      << params.input_path << "' (defaults included)\n";
+  write_parameters(nml, params);
+  write_text_atomically(dir_ + "/parameters.nml", nml.str());
+  std::remove((dir_ + "/status.txt").c_str());
+  forces_.open(dir_ + "/forces.csv.part", std::ios::trunc);
+  if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");
+  forces_ << "step,t,dt,cd,cl,cd_p,cd_v,cl_p,cl_v,body_force,bulk_velocity,max_speed,"
+             "ppe_iterations,ppe_residual,wall_seconds";
+  if (budget_) forces_ << ",drive_x,body_x,plates_x,budget_residual";
+  forces_ << "\n" << std::setprecision(10);
+}
+
+RunOutput::~RunOutput() {
+  if (!finished_) forces_.close();  // left as forces.csv.part: the run did not end cleanly
+}
+
+void RunOutput::force_row(const ForceRow& r) {
+  forces_ << r.step << ',' << r.t << ',' << r.dt << ',' << r.cd << ',' << r.cl << ',' << r.cd_p
+          << ',' << r.cd_v << ',' << r.cl_p << ',' << r.cl_v << ',' << r.body_force << ','
+          << r.bulk_velocity << ',' << r.max_speed << ',' << r.ppe_iterations << ','
+          << r.ppe_residual << ',' << r.wall_seconds;
+  if (budget_)
+    forces_ << ',' << r.drive_x << ',' << r.body_x << ',' << r.plates_x << ',' << r.budget_residual;
+  forces_ << '\n';
+}
+
+void RunOutput::snapshot(const ParticleStore& s, double time, std::int64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snap_%06lld.h5", static_cast<long long>(index));
+  write_snapshot(dir_ + "/" + name, s, time);
+  snapshots_.push_back({name, time, s.size()});
+  write_xdmf();
+}
+
+void RunOutput::write_xdmf() {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : snapshots_) {
+    auto item = [&](const std::string& field, const char* type, int precision) {
+      std::ostringstream d;
+      d << "<DataItem Dimensions=\"" << s.particles << "\" NumberType=\"" << type
+        << "\" Precision=\"" << precision << "\" Format=\"HDF\">" << s.file << ":/" << field
+        << "</DataItem>";
+      return d.str();
+    };
+    x << "   <Grid Name=\"" << s.file << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << std::setprecision(12) << s.time << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << s.particles << "\"/>\n"
+      << "    <Geometry GeometryType=\"X_Y\">\n     " << item("x", "Float", 8) << "\n     "
+      << item("y", "Float", 8) << "\n    </Geometry>\n";
+    const std::pair<const char*, std::pair<const char*, int>> fields[] = {
+        {"u", {"Float", 8}}, {"v", {"Float", 8}}, {"p", {"Float", 8}},
+        {"kind", {"Char", 1}}, {"id", {"Int", 8}}};
+    for (const auto& [name, type] : fields)
+      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
+        << item(name, type.first, type.second) << "\n    </Attribute>\n";
+    x << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text_atomically(dir_ + "/snapshots.xmf", x.str());
+}
+
+void RunOutput::restart(const RestartState& state, const std::string& name) {
+  write_restart(dir_ + "/" + name, state);
+}
+
+void RunOutput::finish(const std::string& status, const std::string& summary) {
+  forces_.close();
+  if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");
+  std::filesystem::rename(dir_ + "/forces.csv.part", dir_ + "/forces.csv");
+  write_text_atomically(dir_ + "/summary.txt", summary);
+  write_text_atomically(dir_ + "/status.txt", status + "\n");
+  finished_ = true;
+}
+
+}  // namespace isph

@@ -1,0 +1,51 @@
+// The output folder of a run:
+//   parameters.nml   every key with its resolved value, and the code version
+//   forces.csv       time series (forces.csv.part while the run is going)
+//   snap_NNNNNN.h5   snapshots, indexed by snapshots.xmf for ParaView
+//   restart.h5       the latest restart state; restart_last_good.h5 after a blow-up
+//   status.txt       how the run ended; summary.txt the final numbers (key = value)
+#pragma once
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "input/parameters.hpp"
+#include "io/hdf5_io.hpp"
+
+namespace isph {
+
+struct ForceRow {
+  std::int64_t step;
+  double t, dt, cd, cl, cd_p, cd_v, cl_p, cl_v, body_force, bulk_velocity, max_speed;
+  int ppe_iterations;
+  double ppe_residual, wall_seconds;
+  double drive_x, body_x, plates_x, budget_residual;  // only with output.momentum_budget
+};
+
+class RunOutput {
+public:
+  /// Creates the folder and writes parameters.nml.
+  explicit RunOutput(const Parameters& params);
+  ~RunOutput();
+  void force_row(const ForceRow& row);
+  void snapshot(const ParticleStore& particles, double time, std::int64_t index);
+  void restart(const RestartState& state, const std::string& name = "restart.h5");
+  /// Closes forces.csv and writes status.txt and summary.txt.
+  void finish(const std::string& status, const std::string& summary);
+  const std::string& directory() const { return dir_; }
+
+private:
+  void write_xdmf();
+  std::string dir_;
+  bool budget_;
+  std::ofstream forces_;
+  struct SnapshotEntry {
+    std::string file;
+    double time;
+    std::size_t particles;
+  };
+  std::vector<SnapshotEntry> snapshots_;
+  bool finished_ = false;
+};
+
+}  // namespace isph

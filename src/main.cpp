@@ -1,0 +1,61 @@
+// isph: reads a namelist case file (plus `group.key=value` overrides), builds the channel and
+// integrates the ISPH scheme. Exit status: 0 done, 2 invalid input (nothing written),
+// 3 blow-up or failed pressure solve (last good state kept), 1 other errors.
+#include <omp.h>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "input/namelist.hpp"
+#include "input/parameters.hpp"
+#include "pressure/ppe_solver.hpp"
+#include "time/simulation.hpp"
+#include "version.hpp"
+
+namespace {
+void usage(std::ostream& out) {
+  out << "usage: isph CASE.nml [group.key=value ...]\n"
+         "       isph --help | --version\n"
+         "Runs the truly incompressible SPH solver on the case. Any key of the case file can be\n"
+         "overridden on the command line, e.g. isph input/circle_re20.nml time.t_end=5\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      std::cout << "\nNamelist keys (group, key, type, default, range, meaning):\n";
+      isph::print_key_reference(std::cout);
+      return 0;
+    }
+    if (a == "--version") {
+      std::cout << "isph " << isph::code_version << "\n";
+      return 0;
+    }
+  }
+  if (args.empty() || args[0].rfind("-", 0) == 0) {
+    usage(std::cerr);
+    return 2;
+  }
+  isph::ParallelEnvironment parallel(&argc, &argv);
+  isph::Parameters params;
+  try {
+    params = isph::load_parameters(args[0], {args.begin() + 1, args.end()});
+  } catch (const isph::InputError& e) {
+    std::cerr << "isph: error: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    std::cout << "isph " << isph::code_version << ", " << omp_get_max_threads()
+              << " OpenMP thread(s), case " << args[0] << std::endl;
+    isph::Simulation simulation(params, MPI_COMM_WORLD);
+    return simulation.run();
+  } catch (const std::exception& e) {
+    std::cerr << "isph: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,70 @@
+// Sorted cell list and neighbour lists (the Cabana-style three steps: bin, prefix-sum the
+// offsets, permute). Cells are at least one kernel support wide, so a particle's neighbours lie
+// in its own and the eight surrounding cells; x (and optionally y) wrap periodically.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace isph {
+
+/// The computational box: periodic in x on [x_min, x_min + length_x); y periodic only if asked.
+struct DomainBox {
+  double x_min = 0, length_x = 1;
+  double y_min = 0, length_y = 1;
+  bool periodic_y = false;
+  /// Minimum-image separation along x (and y when periodic).
+  double wrap_dx(double dx) const {
+    if (dx > 0.5 * length_x) return dx - length_x;
+    if (dx < -0.5 * length_x) return dx + length_x;
+    return dx;
+  }
+  double wrap_dy(double dy) const {
+    if (!periodic_y) return dy;
+    if (dy > 0.5 * length_y) return dy - length_y;
+    if (dy < -0.5 * length_y) return dy + length_y;
+    return dy;
+  }
+  /// Puts a coordinate back into the periodic range.
+  double wrap_x(double x) const;
+  double wrap_y(double y) const;
+};
+
+class CellList {
+public:
+  /// `cell_size` must be at least the interaction radius.
+  CellList(const DomainBox& box, double cell_size);
+  /// Bins particles; afterwards `cell_start`/`cell_particles` list each cell's members.
+  void bin(const std::vector<double>& x, const std::vector<double>& y);
+  /// Order (new index -> old index) that makes particles contiguous by cell.
+  std::vector<std::int32_t> sorted_order() const { return cell_particles_; }
+  int cell_of(double x, double y) const;
+  int cells_x() const { return nx_; }
+  int cells_y() const { return ny_; }
+  const std::vector<std::int32_t>& cell_start() const { return cell_start_; }
+  const std::vector<std::int32_t>& cell_particles() const { return cell_particles_; }
+  /// The (up to 9) distinct cells around cell (cx, cy), periodic wrap applied.
+  int neighbour_cells(int cell, int out[9]) const;
+
+private:
+  DomainBox box_;
+  int nx_ = 1, ny_ = 1;
+  double inv_cell_x_ = 1, inv_cell_y_ = 1;
+  std::vector<std::int32_t> cell_start_, cell_particles_;
+};
+
+/// Neighbour list in compressed rows, with the pair geometry each operator needs:
+/// for the pair (a, b): r_ab = r_a - r_b (minimum image), r^2, and F_ab = (1/r) dW/dr so that
+/// grad_a W_ab = r_ab F_ab.
+struct NeighbourList {
+  std::vector<std::int64_t> offset;  // row a: entries offset[a] .. offset[a+1]-1
+  std::vector<std::int32_t> index;
+  std::vector<double> dx, dy, r2, F;
+  std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
+};
+
+/// Finds all pairs closer than `radius` (excluding self) using a binned cell list. Leaves
+/// F untouched (zeroed); kernels fill it (sph/kernels.hpp).
+void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
+                          const std::vector<double>& y, double radius, NeighbourList& list);
+
+}  // namespace isph

@@ -1,0 +1,37 @@
+// Structure-of-arrays particle store. Wall particles (edge and dummy) sit in the same arrays as
+// the fluid so neighbour loops see one contiguous set; `reorder` applies a permutation to every
+// field so particles that are close in space are close in memory.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace isph {
+
+enum class Kind : std::int8_t { fluid = 0, edge = 1, dummy = 2 };
+
+/// Which wall a wall particle belongs to (fluid: none).
+enum class Wall : std::int8_t { none = 0, bottom_plate = 1, top_plate = 2, body = 3 };
+
+struct ParticleStore {
+  std::vector<double> x, y;    // position [length]
+  std::vector<double> u, v;    // velocity [length/time]
+  std::vector<double> p;       // pressure [mass/time^2] (2-D)
+  std::vector<Kind> kind;
+  std::vector<Wall> wall;
+  std::vector<std::int64_t> id;        // permanent label, 0..N-1
+  std::vector<std::int64_t> owner_id;  // dummy: id of its edge particle on the wall normal; else -1
+  std::vector<double> normal_x, normal_y;  // wall particles: outward wall normal (into the fluid)
+  std::vector<std::int32_t> owner;         // index of owner_id after the last reorder
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+  void push_back(double x, double y, Kind kind, Wall wall, std::int64_t owner_id, double nx,
+                 double ny);
+  /// Applies `order` (new index -> old index) to every field, then refreshes `owner`.
+  void reorder(const std::vector<std::int32_t>& order);
+  /// Recomputes `owner` (indices) from `owner_id` (permanent labels).
+  void refresh_owner_indices();
+  std::size_t count(Kind k) const;
+};
+
+}  // namespace isph

@@ -1,0 +1,72 @@
+// Pressure Poisson equation (paper Eq. 7 with the Laplacian of Eq. 13 and the divergence of
+// Eq. 11), assembled row by row into a hypre IJ/ParCSR matrix and solved with BiCGSTAB (Van der
+// Vorst 1992, as in the paper) preconditioned by one BoomerAMG V-cycle.
+//
+// Unknowns: fluid and edge particles. A dummy particle takes its edge particle's pressure
+// (section 2.3), so a dummy neighbour's coefficient goes to its owner's column: the matrix is
+// not symmetric. Rows sum to zero (a periodic closed domain fixes p only up to a constant), so
+// one reference row is replaced by p_ref = 0.
+#pragma once
+#include <mpi.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "input/parameters.hpp"
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+/// MPI and hypre initialised for the life of the object (one per process).
+class ParallelEnvironment {
+public:
+  ParallelEnvironment(int* argc, char*** argv);
+  ~ParallelEnvironment();
+  ParallelEnvironment(const ParallelEnvironment&) = delete;
+  ParallelEnvironment& operator=(const ParallelEnvironment&) = delete;
+};
+
+/// The assembled system in compressed rows (row r is particle row_particle[r]).
+struct PressureSystem {
+  std::vector<std::int32_t> row_particle;   // unknown -> particle index
+  std::vector<std::int32_t> unknown_of;     // particle index -> unknown (-1: dummy)
+  std::vector<std::int32_t> row_size;       // nonzeros in each row
+  std::vector<std::int64_t> row_offset;     // start of each row in column/value
+  std::vector<std::int32_t> column;
+  std::vector<double> value;
+  std::vector<double> rhs;
+  std::int32_t reference_row = -1;
+  std::size_t rows() const { return row_particle.size(); }
+};
+
+/// Builds rows  sum_b |A_ab| (p_a - p_b') = -(div u*)_a / dt  for every unknown a, b' being b or,
+/// for a dummy b, its owner edge particle; the reference particle's row is p = 0.
+void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,
+                              const std::vector<double>& divergence, double dt, double volume,
+                              double density, double eta2, std::int64_t reference_id,
+                              PressureSystem& system);
+
+struct SolveStats {
+  int iterations = 0;
+  double relative_residual = 0;
+  bool converged = false;
+  double setup_seconds = 0, solve_seconds = 0, transfer_seconds = 0;
+};
+
+class PressureSolver {
+public:
+  PressureSolver(MPI_Comm comm, const PpeParams& params);
+  ~PressureSolver();
+  PressureSolver(const PressureSolver&) = delete;
+  PressureSolver& operator=(const PressureSolver&) = delete;
+  /// Solves the system; `pressure` (one entry per unknown) is the initial guess on entry
+  /// (warm start from the last step) and the solution on exit.
+  SolveStats solve(const PressureSystem& system, std::vector<double>& pressure);
+
+private:
+  MPI_Comm comm_;
+  PpeParams params_;
+};
+
+}  // namespace isph

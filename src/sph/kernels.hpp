@@ -1,0 +1,94 @@
+// SPH kernels W(r, h) = h^-2 f(r/h) in 2-D (paper Eq. 2, after Morris et al. 1997), with
+//   quintic spline (Morris et al. 1997; support 3h), cubic spline (Monaghan & Lattanzio 1985;
+//   support 2h) and Wendland C2 (Wendland 1995; support 2h).
+// Each kernel is a small struct; the solver picks one at a single dispatch point
+// (`with_kernel`) so the pair loop is compiled once per kernel with no branch inside.
+#pragma once
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "particles/cell_list.hpp"
+
+namespace isph {
+
+struct QuinticSpline {
+  static constexpr double support = 3.0;  // in units of h
+  static constexpr double sigma = 7.0 / (478.0 * M_PI);
+  static double f(double q) {
+    const double a = std::max(3 - q, 0.0), b = std::max(2 - q, 0.0), c = std::max(1 - q, 0.0);
+    const double a2 = a * a, b2 = b * b, c2 = c * c;
+    return sigma * (a2 * a2 * a - 6 * b2 * b2 * b + 15 * c2 * c2 * c);
+  }
+  /// f'(q) / q, finite at q = 0.
+  static double df_over_q(double q) {
+    const double a = std::max(3 - q, 0.0), b = std::max(2 - q, 0.0), c = std::max(1 - q, 0.0);
+    const double a2 = a * a, b2 = b * b, c2 = c * c;
+    return -5 * sigma * (a2 * a2 - 6 * b2 * b2 + 15 * c2 * c2) / q;
+  }
+};
+
+struct CubicSpline {
+  static constexpr double support = 2.0;
+  static constexpr double sigma = 10.0 / (7.0 * M_PI);
+  static double f(double q) {
+    if (q < 1) return sigma * (1 - 1.5 * q * q + 0.75 * q * q * q);
+    if (q < 2) {
+      const double t = 2 - q;
+      return sigma * 0.25 * t * t * t;
+    }
+    return 0;
+  }
+  static double df_over_q(double q) {
+    if (q < 1) return sigma * (-3 + 2.25 * q);
+    if (q < 2) {
+      const double t = 2 - q;
+      return -sigma * 0.75 * t * t / q;
+    }
+    return 0;
+  }
+};
+
+struct WendlandC2 {
+  static constexpr double support = 2.0;
+  static constexpr double sigma = 7.0 / (4.0 * M_PI);
+  static double f(double q) {
+    if (q >= 2) return 0;
+    const double t = 1 - 0.5 * q;
+    return sigma * t * t * t * t * (2 * q + 1);
+  }
+  static double df_over_q(double q) {
+    if (q >= 2) return 0;
+    const double t = 1 - 0.5 * q;
+    return -5 * sigma * t * t * t;
+  }
+};
+
+/// A kernel bound to a smoothing length, for evaluation outside the hot loops.
+template <class K>
+struct ScaledKernel {
+  double h;
+  double radius() const { return K::support * h; }
+  double W(double r) const { return K::f(r / h) / (h * h); }
+  /// (1/r) dW/dr, so that grad_a W_ab = r_ab * F(r).
+  double F(double r) const { return K::df_over_q(r / h) / (h * h * h * h); }
+};
+
+/// Calls `body(ScaledKernel<K>{h})` with the kernel named `name`.
+template <class Body>
+decltype(auto) with_kernel(const std::string& name, double h, Body&& body) {
+  if (name == "quintic") return body(ScaledKernel<QuinticSpline>{h});
+  if (name == "cubic") return body(ScaledKernel<CubicSpline>{h});
+  if (name == "wendland2") return body(ScaledKernel<WendlandC2>{h});
+  throw std::invalid_argument("unknown kernel '" + name + "'");
+}
+
+/// Fills list.F = (1/r) dW/dr for every pair (Eq. 2 differentiated).
+template <class K>
+void fill_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list) {
+  const std::size_t pairs = list.index.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < pairs; ++k) list.F[k] = kernel.F(std::sqrt(list.r2[k]));
+}
+
+}  // namespace isph

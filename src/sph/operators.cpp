@@ -1,0 +1,120 @@
+#include "sph/operators.hpp"
+
+#include <stdexcept>
+
+namespace isph {
+
+void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
+                         const std::vector<double>& v, double volume, std::vector<double>& div) {
+  const std::size_t n = list.rows();
+  div.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    double s = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const std::int32_t b = list.index[k];
+      s += list.F[k] * ((u[a] - u[b]) * list.dx[k] + (v[a] - v[b]) * list.dy[k]);
+    }
+    div[a] = -volume * s;
+  }
+}
+
+void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
+                       double density, std::vector<double>& gx, std::vector<double>& gy) {
+  const std::size_t n = list.rows();
+  gx.resize(n);
+  gy.resize(n);
+  const double c = volume / density;
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    double sx = 0, sy = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const double w = (p[a] + p[list.index[k]]) * list.F[k];
+      sx += w * list.dx[k];
+      sy += w * list.dy[k];
+    }
+    gx[a] = c * sx;
+    gy[a] = c * sy;
+  }
+}
+
+void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, double volume,
+                      double density, double eta2, std::vector<double>& lap) {
+  const std::size_t n = list.rows();
+  lap.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    double s = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
+      s += laplacian_weight(list.F[k], list.r2[k], eta2, volume, density) * (f[a] - f[list.index[k]]);
+    lap[a] = s;
+  }
+}
+
+namespace {
+
+// Monaghan (1992): sum_b V 2(d+2) nu (u_ab . r_ab)/(r^2 + eta^2) grad_a W_ab, d = 2.
+struct MonaghanPair {
+  static void add(double nu_volume, double eta2, double u_ab, double v_ab, double dx, double dy,
+                  double r2, double F, double& ax, double& ay) {
+    const double s = 8.0 * nu_volume * (u_ab * dx + v_ab * dy) * F / (r2 + eta2);
+    ax += s * dx;
+    ay += s * dy;
+  }
+};
+
+// Morris et al. (1997): sum_b V 2 nu (r_ab . grad_a W_ab)/(r^2 + eta^2) u_ab.
+struct MorrisPair {
+  static void add(double nu_volume, double eta2, double u_ab, double v_ab, double, double,
+                  double r2, double F, double& ax, double& ay) {
+    const double s = 2.0 * nu_volume * F * r2 / (r2 + eta2);
+    ax += s * u_ab;
+    ay += s * v_ab;
+  }
+};
+
+template <class Pair>
+class ViscousTermOf final : public ViscousTerm {
+public:
+  ViscousTermOf(double nu, double volume, double eta2) : nu_volume_(nu * volume), eta2_(eta2) {}
+
+  void accelerations(const NeighbourList& list, const std::vector<Kind>& kind,
+                     const std::vector<double>& u, const std::vector<double>& v,
+                     std::vector<double>& ax, std::vector<double>& ay) const override {
+    const std::size_t n = list.rows();
+    ax.resize(n);
+    ay.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      double sx = 0, sy = 0;
+      if (kind[a] == Kind::fluid) {
+        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+          const std::int32_t b = list.index[k];
+          Pair::add(nu_volume_, eta2_, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k],
+                    list.r2[k], list.F[k], sx, sy);
+        }
+      }
+      ax[a] = sx;
+      ay[a] = sy;
+    }
+  }
+
+  void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double& ax,
+            double& ay) const override {
+    Pair::add(nu_volume_, eta2_, u_ab, v_ab, dx, dy, r2, F, ax, ay);
+  }
+
+private:
+  double nu_volume_, eta2_;
+};
+
+}  // namespace
+
+std::unique_ptr<ViscousTerm> make_viscous_term(const std::string& name, double nu, double volume,
+                                               double eta2) {
+  if (name == "monaghan") return std::make_unique<ViscousTermOf<MonaghanPair>>(nu, volume, eta2);
+  if (name == "morris") return std::make_unique<ViscousTermOf<MorrisPair>>(nu, volume, eta2);
+  throw std::invalid_argument("unknown viscous term '" + name + "'");
+}
+
+}  // namespace isph

@@ -1,0 +1,53 @@
+// SPH operators of the paper (section 2.2), for constant density so m_b / rho_b = V = dr^2:
+//   Eq. 10  (grad p / rho)_a = sum_b V (p_a + p_b) / rho  grad_a W_ab
+//   Eq. 11  (div u)_a        = -sum_b V u_ab . grad_a W_ab
+//   Eq. 12  viscous term, Monaghan (1992) or Morris et al. (1997) form (ViscousTerm)
+//   Eq. 13  (div grad p / rho)_a = sum_b A_ab (p_a - p_b),
+//           A_ab = 2 V / rho (r_ab . grad_a W_ab) / (r^2 + eta^2)   (A_ab < 0)
+// All loops are gathers: row a reads its neighbours and writes only entry a.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+/// Eq. 11 for every particle.
+void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
+                         const std::vector<double>& v, double volume, std::vector<double>& div);
+
+/// Eq. 10 (symmetric form) for every particle, divided by rho.
+void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
+                       double density, std::vector<double>& gx, std::vector<double>& gy);
+
+/// The Laplacian weight A_ab of Eq. 13 for one pair.
+inline double laplacian_weight(double F, double r2, double eta2, double volume, double density) {
+  return 2.0 * volume / density * F * r2 / (r2 + eta2);
+}
+
+/// Eq. 13 applied to a scalar field (used by tests and diagnostics; the PPE assembles the
+/// same weights into a matrix).
+void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, double volume,
+                      double density, double eta2, std::vector<double>& lap);
+
+/// The viscous term nu lap(u) (Eq. 12), a swappable piece chosen by `scheme.viscous`.
+class ViscousTerm {
+public:
+  virtual ~ViscousTerm() = default;
+  /// Acceleration of each fluid particle (zero for wall particles, which do not move).
+  virtual void accelerations(const NeighbourList& list, const std::vector<Kind>& kind,
+                             const std::vector<double>& u, const std::vector<double>& v,
+                             std::vector<double>& ax, std::vector<double>& ay) const = 0;
+  /// Acceleration of a due to b alone; the force on b is -m times this.
+  virtual void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F,
+                    double& ax, double& ay) const = 0;
+};
+
+/// `name`: 'monaghan' or 'morris'. nu [length^2/time], V = dr^2, eta2 = eta^2.
+std::unique_ptr<ViscousTerm> make_viscous_term(const std::string& name, double nu, double volume,
+                                               double eta2);
+
+}  // namespace isph

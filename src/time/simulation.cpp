@@ -1,0 +1,397 @@
+#include "time/simulation.hpp"
+
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "diagnostics/health.hpp"
+#include "io/output.hpp"
+#include "sph/kernels.hpp"
+#include "util/parallel.hpp"
+
+namespace isph {
+
+namespace {
+double support_radius(const Parameters& p) {
+  return kernel_support_over_h(p.scheme.kernel) * p.smoothing_length();
+}
+
+double fluid_fraction(const ParticleStore& s, double volume, double area) {
+  return static_cast<double>(s.count(Kind::fluid)) * volume / area;
+}
+}  // namespace
+
+Simulation::Simulation(const Parameters& params, MPI_Comm comm)
+    : params_(params),
+      comm_(comm),
+      channel_(build_channel(params)),
+      particles_(channel_.particles),
+      cells_(channel_.box, support_radius(params)),
+      viscous_(make_viscous_term(params.scheme.viscous, params.kinematic_viscosity(),
+                                 params.geometry.dr * params.geometry.dr,
+                                 params.scheme.eta2_factor * params.smoothing_length() *
+                                     params.smoothing_length())),
+      wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
+      pressure_solver_(comm, params.ppe),
+      flow_control_(params.physics.bulk_velocity,
+                    fluid_fraction(channel_.particles, params.geometry.dr * params.geometry.dr,
+                                   params.geometry.channel_height * params.domain_length())),
+      steady_(params.steady.window, params.steady.tolerance, params.steady.t_min,
+              params.physics.bulk_velocity) {
+  volume_ = params.geometry.dr * params.geometry.dr;
+  density_ = params.physics.density;
+  mass_ = density_ * volume_;
+  nu_ = params.kinematic_viscosity();
+  h_ = params.smoothing_length();
+  eta2_ = params.scheme.eta2_factor * h_ * h_;
+  channel_area_ = params.geometry.channel_height * params.domain_length();
+  if (params.restart.file.empty()) {
+    set_initial_velocity();
+    next_snapshot_time_ = 0;
+    next_restart_time_ = params.output.restart_interval;
+  } else {
+    restore(read_restart(params.restart.file));
+  }
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::set_initial_velocity() {
+  const double half_h = 0.5 * channel_.height;
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
+    particles_.u[a] = particles_.v[a] = particles_.p[a] = 0;
+    if (particles_.kind[a] != Kind::fluid || params_.time.initial_velocity == "rest") continue;
+    const double eta = particles_.y[a] / half_h;  // plane Poiseuille profile of bulk U0
+    particles_.u[a] = 1.5 * params_.physics.bulk_velocity * (1 - eta * eta);
+  }
+}
+
+void Simulation::restore(const RestartState& st) {
+  const ParticleStore& built = channel_.particles;
+  if (st.particles.size() != built.size() ||
+      st.particles.count(Kind::fluid) != built.count(Kind::fluid) ||
+      st.particles.count(Kind::edge) != built.count(Kind::edge))
+    throw std::runtime_error(params_.restart.file +
+                             ": restart state does not match the geometry of the parameters");
+  particles_ = st.particles;
+  time_ = st.time;
+  step_ = st.step;
+  body_force_ = st.body_force;
+  max_acceleration_ = st.max_acceleration;
+  next_snapshot_time_ = st.next_snapshot_time;
+  snapshot_index_ = st.snapshot_index;
+  next_restart_time_ = st.next_restart_time;
+  steady_.restore(st.steady_history);
+}
+
+RestartState Simulation::restart_state() const {
+  RestartState st;
+  st.particles = particles_;
+  st.time = time_;
+  st.step = step_;
+  st.body_force = body_force_;
+  st.max_acceleration = max_acceleration_;
+  st.next_snapshot_time = next_snapshot_time_;
+  st.snapshot_index = snapshot_index_;
+  st.next_restart_time = next_restart_time_;
+  st.steady_history = steady_.samples();
+  return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The step.
+
+std::optional<std::string> Simulation::step() {
+  const ParticleStore before = particles_;
+  const double body_force_before = body_force_, max_acceleration_before = max_acceleration_;
+  auto undo = [&](const std::string& message) {
+    particles_ = before;
+    body_force_ = body_force_before;
+    max_acceleration_ = max_acceleration_before;
+    std::ostringstream msg;
+    msg << "blow-up in step " << step_ + 1 << " (t = " << time_ << " -> " << time_ + dt_
+        << "): " << message;
+    return std::optional<std::string>(msg.str());
+  };
+
+  find_neighbours();
+  choose_time_step();
+  predict_velocity();
+  assemble_pressure();
+  solve_pressure();
+  if (!report_.ppe.converged) {
+    std::ostringstream msg;
+    msg << "pressure solve did not converge (" << report_.ppe.iterations
+        << " iterations, relative residual " << report_.ppe.relative_residual << ")";
+    return undo(msg.str());
+  }
+  measure_forces();
+  correct_velocity();
+  move_particles();
+  time_ += dt_;
+  ++step_;
+
+  report_.t = time_;
+  report_.dt = dt_;
+  report_.body_force = body_force_;
+  report_.bulk_velocity = bulk_velocity(particles_, particles_.u, volume_, channel_area_);
+  const HealthLimits limits{params_.stability.max_speed_factor * params_.physics.bulk_velocity,
+                            0.5 * channel_.height, channel_.body.get()};
+  if (auto problem = check_health(particles_, limits)) {
+    time_ -= dt_;
+    --step_;
+    return undo(*problem);
+  }
+  return std::nullopt;
+}
+
+void Simulation::find_neighbours() {
+  ScopedStage timer(times_, Stage::neighbours);
+  if (step_ % params_.time.sort_interval == 0) {
+    cells_.bin(particles_.x, particles_.y);
+    particles_.reorder(cells_.sorted_order());
+  }
+  cells_.bin(particles_.x, particles_.y);
+  build_neighbour_list(cells_, channel_.box, particles_.x, particles_.y, support_radius(params_),
+                       neighbours_);
+  with_kernel(params_.scheme.kernel, h_, [&](auto kernel) { fill_kernel_gradients(kernel, neighbours_); });
+}
+
+void Simulation::choose_time_step() {
+  const std::size_t n = particles_.size();
+  double max_speed = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_speed)
+  for (std::size_t a = 0; a < n; ++a)
+    if (particles_.kind[a] == Kind::fluid)
+      max_speed = std::max(max_speed, std::hypot(particles_.u[a], particles_.v[a]));
+  report_.max_speed = max_speed;
+  // The bulk velocity bounds the velocity scale from below: a run from rest has max|u| = 0.
+  const double speed = std::max(max_speed, params_.physics.bulk_velocity);
+  double dt = std::min(params_.time.cfl * h_ / speed, params_.time.visc_coeff * h_ * h_ / nu_);
+  if (max_acceleration_ > 0) dt = std::min(dt, params_.time.force_coeff * std::sqrt(h_ / max_acceleration_));
+  dt = std::min(dt, params_.time.dt_max);
+  const double remaining = params_.time.t_end - time_;
+  if (remaining > 0 && remaining < dt * (1 + 1e-9)) dt = remaining;
+  dt_ = dt;
+}
+
+void Simulation::predict_velocity() {
+  ScopedStage timer(times_, Stage::operators);
+  const std::size_t n = particles_.size();
+  viscous_->accelerations(neighbours_, particles_.kind, particles_.u, particles_.v, visc_x_, visc_y_);
+  u_star_.resize(n);
+  v_star_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    const bool fluid = particles_.kind[a] == Kind::fluid;
+    u_star_[a] = fluid ? particles_.u[a] + dt_ * visc_x_[a] : 0.0;
+    v_star_[a] = fluid ? particles_.v[a] + dt_ * visc_y_[a] : 0.0;
+  }
+  body_force_ = flow_control_.body_force(bulk_velocity(particles_, u_star_, volume_, channel_area_), dt_);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a)
+    if (particles_.kind[a] == Kind::fluid) u_star_[a] += dt_ * body_force_;
+}
+
+void Simulation::assemble_pressure() {
+  ScopedStage timer(times_, Stage::ppe_assembly);
+  velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_);
+  assemble_pressure_system(neighbours_, particles_, divergence_, dt_, volume_, density_, eta2_,
+                           channel_.pressure_reference_id, pressure_system_);
+}
+
+void Simulation::solve_pressure() {
+  const auto& rows = pressure_system_.row_particle;
+  unknown_pressure_.resize(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) unknown_pressure_[r] = particles_.p[rows[r]];
+  report_.ppe = pressure_solver_.solve(pressure_system_, unknown_pressure_);
+  times_.add(Stage::ppe_assembly, report_.ppe.transfer_seconds);
+  times_.add(Stage::amg_setup, report_.ppe.setup_seconds);
+  times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
+  for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
+  wall_pressure_->apply(particles_);
+}
+
+WallForce Simulation::level_free_body_force() const {
+  if (!channel_.body) return {};
+  return wall_force(neighbours_, particles_, Wall::body, *viscous_, {mass_, volume_, density_},
+                    mean_edge_pressure(particles_, Wall::body));
+}
+
+void Simulation::measure_forces() {
+  ScopedStage timer(times_, Stage::operators);
+  const ForceScales scales{mass_, volume_, density_};
+  report_.body = report_.plates = report_.body_coefficients = {};
+  if (channel_.body) {
+    const WallForce f = level_free_body_force();
+    const double c = 2.0 / (density_ * params_.physics.bulk_velocity * params_.physics.bulk_velocity *
+                            params_.geometry.diameter);
+    report_.body_coefficients = {c * f.pressure_x, c * f.pressure_y, c * f.viscous_x, c * f.viscous_y};
+  }
+  if (params_.output.momentum_budget) {
+    if (channel_.body) report_.body = wall_force(neighbours_, particles_, Wall::body, *viscous_, scales, 0);
+    const WallForce bottom = wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, scales, 0);
+    const WallForce top = wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, scales, 0);
+    report_.plates = {bottom.pressure_x + top.pressure_x, bottom.pressure_y + top.pressure_y,
+                      bottom.viscous_x + top.viscous_x, bottom.viscous_y + top.viscous_y};
+  }
+}
+
+void Simulation::correct_velocity() {
+  ScopedStage timer(times_, Stage::operators);
+  pressure_gradient(neighbours_, particles_.p, volume_, density_, grad_x_, grad_y_);
+  const std::size_t n = particles_.size();
+  double max_acceleration = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_acceleration)
+  for (std::size_t a = 0; a < n; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    particles_.u[a] = u_star_[a] - dt_ * grad_x_[a];
+    particles_.v[a] = v_star_[a] - dt_ * grad_y_[a];
+    const double fx = visc_x_[a] + body_force_ - grad_x_[a], fy = visc_y_[a] - grad_y_[a];
+    max_acceleration = std::max(max_acceleration, std::hypot(fx, fy));
+  }
+  max_acceleration_ = max_acceleration;
+}
+
+void Simulation::move_particles() {
+  const std::size_t n = particles_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * particles_.u[a]);
+    particles_.y[a] += dt_ * particles_.v[a];
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The run: output, progress, stopping rules.
+
+namespace {
+std::string format_seconds(double s) {
+  std::ostringstream out;
+  if (s < 120) out << std::fixed << std::setprecision(0) << s << " s";
+  else if (s < 7200) out << std::fixed << std::setprecision(1) << s / 60 << " min";
+  else out << std::fixed << std::setprecision(1) << s / 3600 << " h";
+  return out.str();
+}
+
+double peak_memory_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+}  // namespace
+
+int Simulation::run() {
+  RunOutput out(params_);
+  print_particle_counts(std::cout, params_, particles_);
+  std::cout << "output: " << out.directory() << std::endl;
+  const double start = omp_get_wtime(), t_start = time_;
+  double next_progress = start + params_.output.progress_interval;
+  const double snapshot_every = params_.output.snapshot_interval;
+  auto write_snapshot_if_due = [&] {
+    if (snapshot_every <= 0 || time_ < next_snapshot_time_ - 1e-9 * snapshot_every) return;
+    ScopedStage timer(times_, Stage::io);
+    out.snapshot(particles_, time_, snapshot_index_++);
+    while (next_snapshot_time_ <= time_ + 1e-9 * snapshot_every) next_snapshot_time_ += snapshot_every;
+  };
+  if (params_.restart.file.empty()) write_snapshot_if_due();
+
+  RunEnd end = RunEnd::t_end;
+  std::string reason = "reached t_end = " + std::to_string(params_.time.t_end);
+  const std::int64_t first_step = step_;
+  while (time_ < params_.time.t_end * (1 - 1e-12)) {
+    if (params_.time.max_steps > 0 && step_ - first_step >= params_.time.max_steps) {
+      end = RunEnd::max_steps;
+      reason = "reached max_steps = " + std::to_string(params_.time.max_steps);
+      break;
+    }
+    if (auto problem = step()) {
+      std::cerr << "isph: error: " << *problem << "\nisph: the last good state (t = " << time_
+                << ", step " << step_ << ") is in " << out.directory()
+                << "/restart_last_good.h5; no further output was written" << std::endl;
+      out.restart(restart_state(), "restart_last_good.h5");
+      out.finish("failed: " + *problem, "end = failed\n");
+      return 3;
+    }
+    const StepReport& r = report_;
+    const WallForce& c = r.body_coefficients;
+    steady_.add({time_, c.x(), c.y(), r.bulk_velocity, r.body_force});
+    const double elapsed = omp_get_wtime() - start;
+    if (step_ % params_.output.force_interval == 0) {
+      ScopedStage timer(times_, Stage::io);
+      ForceRow row{step_, time_, r.dt, c.x(), c.y(), c.pressure_x, c.viscous_x, c.pressure_y,
+                   c.viscous_y, r.body_force, r.bulk_velocity, r.max_speed, r.ppe.iterations,
+                   r.ppe.relative_residual, elapsed, 0, 0, 0, 0};
+      if (params_.output.momentum_budget) {
+        row.drive_x = r.body_force * mass_ * particles_.count(Kind::fluid);
+        row.body_x = r.body.x();
+        row.plates_x = r.plates.x();
+        row.budget_residual = (row.drive_x - row.body_x - row.plates_x) / row.drive_x;
+      }
+      out.force_row(row);
+    }
+    write_snapshot_if_due();
+    if (params_.output.restart_interval > 0 && time_ >= next_restart_time_) {
+      ScopedStage timer(times_, Stage::io);
+      next_restart_time_ += params_.output.restart_interval;
+      out.restart(restart_state());
+    }
+    if (omp_get_wtime() >= next_progress) {
+      next_progress += params_.output.progress_interval;
+      const double eta = (params_.time.t_end - time_) / std::max(time_ - t_start, 1e-300) * elapsed;
+      std::cerr << std::setprecision(4) << "t " << time_ << "/" << params_.time.t_end << " step "
+                << step_ << " dt " << r.dt << " Cd " << c.x() << " Cl " << c.y() << " ppe "
+                << r.ppe.iterations << " elapsed " << format_seconds(elapsed) << " eta "
+                << format_seconds(eta) << std::endl;
+    }
+    if (params_.steady.enabled && steady_.steady(&reason)) {
+      end = RunEnd::steady;
+      break;
+    }
+  }
+
+  {
+    ScopedStage timer(times_, Stage::io);
+    out.restart(restart_state());
+  }
+  const double elapsed = omp_get_wtime() - start;
+  const SteadySample mean = steady_.latest_window_mean();
+  const WallForce& c = report_.body_coefficients;
+  const std::int64_t steps = step_ - first_step;
+  std::ostringstream summary;
+  summary << std::setprecision(8);
+  summary << "end = " << (end == RunEnd::steady ? "steady" : end == RunEnd::t_end ? "t_end" : "max_steps")
+          << "\nreason = " << reason << "\nt = " << time_ << "\nsteps = " << steps
+          << "\nfluid = " << particles_.count(Kind::fluid) << "\nedge = " << particles_.count(Kind::edge)
+          << "\ndummy = " << particles_.count(Kind::dummy)
+          << "\ncd_window_mean = " << mean.cd << "\ncl_window_mean = " << mean.cl
+          << "\nwindow = " << params_.steady.window << "\ncd = " << c.x() << "\ncl = " << c.y()
+          << "\ncd_pressure = " << c.pressure_x << "\ncd_viscous = " << c.viscous_x
+          << "\ncl_pressure = " << c.pressure_y << "\ncl_viscous = " << c.viscous_y
+          << "\nbody_force = " << report_.body_force << "\nbulk_velocity = " << report_.bulk_velocity
+          << "\nwall_seconds = " << elapsed << "\nthreads = " << omp_get_max_threads()
+          << "\npeak_memory_mib = " << peak_memory_mib();
+  for (int s = 0; s < static_cast<int>(Stage::count); ++s)
+    summary << "\nseconds_per_step_" << stage_names[s] << " = "
+            << times_.seconds[s] / std::max<std::int64_t>(steps, 1);
+  summary << "\nseconds_per_step = " << elapsed / std::max<std::int64_t>(steps, 1)
+          << "\nparticle_steps_per_second = "
+          << static_cast<double>(particles_.size()) * steps / std::max(elapsed, 1e-300) << "\n";
+  out.finish("completed: " + reason, summary.str());
+  std::cout << "isph: " << reason << "\nisph: t = " << time_ << " after " << steps << " steps in "
+            << format_seconds(elapsed) << "\n"
+            << std::setprecision(5) << "isph: Cd = " << c.x() << " (pressure " << c.pressure_x
+            << ", viscous " << c.viscous_x << "), Cl = " << c.y() << "; over the last "
+            << params_.steady.window << " time units: Cd = " << mean.cd << ", Cl = " << mean.cl
+            << std::endl;
+  return 0;
+}
+
+}  // namespace isph

@@ -1,0 +1,110 @@
+// The ISPH time step of Lee et al. (2007), section 2.1: a projection method (Chorin 1968;
+// Cummins & Rudman 1999) with explicit Euler in time. One step is the sequence of stages in
+// Simulation::step(), each a member function that implements one equation.
+#pragma once
+#include <mpi.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boundary/walls.hpp"
+#include "diagnostics/forces.hpp"
+#include "diagnostics/steady_state.hpp"
+#include "forcing/flow_rate.hpp"
+#include "geometry/channel.hpp"
+#include "input/parameters.hpp"
+#include "io/hdf5_io.hpp"
+#include "particles/cell_list.hpp"
+#include "pressure/ppe_solver.hpp"
+#include "sph/operators.hpp"
+#include "util/stage_timer.hpp"
+
+namespace isph {
+
+/// What one step measured (the forces are those of the fluid on the body).
+struct StepReport {
+  double t = 0, dt = 0;
+  WallForce body, plates;        // integrator's pair forces (pressure level as solved)
+  WallForce body_coefficients;   // Cd / Cl parts: level-free pressure, 2 F / (rho U0^2 D)
+  double body_force = 0;         // F_e [length/time^2]
+  double bulk_velocity = 0;      // U_b = Q/H after the step
+  double max_speed = 0;
+  SolveStats ppe;
+};
+
+/// How a run ended.
+enum class RunEnd { t_end, steady, max_steps, failed };
+
+class Simulation {
+public:
+  Simulation(const Parameters& params, MPI_Comm comm);
+  ~Simulation();
+
+  /// Integrates to t_end, the steady stop or max_steps, writing output. Returns the exit code.
+  int run();
+
+  /// Advances one step; on a blow-up restores the state before the step and returns a message.
+  std::optional<std::string> step();
+
+  const ParticleStore& particles() const { return particles_; }
+  ParticleStore& particles() { return particles_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const StepReport& last_step() const { return report_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  const Channel& channel() const { return channel_; }
+  const StageTimes& stage_times() const { return times_; }
+  /// Force on the body with the pressure level measured from its mean edge pressure.
+  WallForce level_free_body_force() const;
+  RestartState restart_state() const;
+
+private:
+  // Stages of the step, in order.
+  void find_neighbours();   // cell list, periodic reorder, pairs and grad W (Eq. 2)
+  void choose_time_step();  // Eq. 14: CFL, force and viscous limits
+  void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
+  void assemble_pressure(); // Eq. 7 with the divergence of Eq. 11 and Laplacian of Eq. 13
+  void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
+  void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
+  void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
+  void move_particles();    // Eq. 9, periodic wrap in x
+
+  void set_initial_velocity();
+  void restore(const RestartState& state);
+
+  Parameters params_;
+  MPI_Comm comm_;
+  Channel channel_;
+  ParticleStore& particles_;
+  CellList cells_;
+  NeighbourList neighbours_;
+  std::unique_ptr<ViscousTerm> viscous_;
+  std::unique_ptr<WallPressureRule> wall_pressure_;
+  PressureSolver pressure_solver_;
+  PressureSystem pressure_system_;
+  FlowRateControl flow_control_;
+  SteadyStateDetector steady_;
+  StageTimes times_;
+
+  // Physical constants of the run.
+  double volume_, mass_, density_, nu_, h_, eta2_, channel_area_;
+
+  // State carried between steps (all of it goes into the restart file).
+  double time_ = 0;
+  std::int64_t step_ = 0;
+  double body_force_ = 0;
+  double max_acceleration_ = 0;
+  double next_snapshot_time_ = 0;
+  std::int64_t snapshot_index_ = 0;
+  double next_restart_time_ = 0;
+
+  // Work arrays of the step.
+  double dt_ = 0;
+  std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
+  std::vector<double> unknown_pressure_;
+  StepReport report_;
+};
+
+}  // namespace isph

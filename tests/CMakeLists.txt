@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+add_executable(isph_tests
+  test_main.cpp
+  unit/test_namelist.cpp
+  unit/test_kernels.cpp
+  unit/test_cell_list.cpp
+  unit/test_operators.cpp
+  unit/test_geometry.cpp
+  unit/test_ppe.cpp
+  regression/test_cylinder.cpp
+  regression/test_restart.cpp
+  validation/test_poiseuille.cpp
+)
+target_link_libraries(isph_tests PRIVATE isph_core GTest::gtest)
+target_compile_definitions(isph_tests PRIVATE ISPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+
+# The executable's handling of bad input: message, exit status 2, nothing written.
+add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:isph>)
+# Every shipped case starts and runs a few steps.
+add_test(NAME cli.input_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/input_cases.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input)
