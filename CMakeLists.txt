@@ -45,6 +45,7 @@ add_library(isph_core STATIC
   src/geometry/body.cpp
   src/geometry/channel.cpp
   src/sph/operators.cpp
+  src/sph/shifting.cpp
   src/pressure/ppe_solver.cpp
   src/boundary/walls.cpp
   src/forcing/flow_rate.cpp

@@ -12,6 +12,7 @@ add_executable(isph_tests
   validation/test_poiseuille.cpp
 )
 target_link_libraries(isph_tests PRIVATE isph_core GTest::gtest)
+target_include_directories(isph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(isph_tests PRIVATE ISPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)
 gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")

@@ -13,8 +13,8 @@ std::optional<std::string> check_health(const ParticleStore& s, const HealthLimi
     bool bad = !std::isfinite(s.u[a]) || !std::isfinite(s.v[a]) || !std::isfinite(s.p[a]);
     if (s.kind[a] == Kind::fluid) {
       bad = bad || !std::isfinite(s.x[a]) || !std::isfinite(s.y[a]) ||
-            std::hypot(s.u[a], s.v[a]) > lim.max_speed || std::fabs(s.y[a]) >= lim.half_height ||
-            (lim.body && lim.body->signed_distance(s.x[a], s.y[a]) < 0);
+            std::hypot(s.u[a], s.v[a]) > lim.max_speed || std::fabs(s.y[a]) > lim.half_height + lim.penetration ||
+            (lim.body && lim.body->signed_distance(s.x[a], s.y[a]) < -lim.penetration);
     }
     if (bad && a < first_bad) first_bad = a;
   }
@@ -27,7 +27,7 @@ std::optional<std::string> check_health(const ParticleStore& s, const HealthLimi
     msg << "not a number (u = " << s.u[a] << ", v = " << s.v[a] << ", p = " << s.p[a] << ")";
   else if (std::hypot(s.u[a], s.v[a]) > lim.max_speed)
     msg << "speed " << std::hypot(s.u[a], s.v[a]) << " exceeds the limit " << lim.max_speed;
-  else if (std::fabs(s.y[a]) >= lim.half_height)
+  else if (std::fabs(s.y[a]) > lim.half_height + lim.penetration)
     msg << "fluid particle has crossed a plate";
   else
     msg << "fluid particle is inside the body";

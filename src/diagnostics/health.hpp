@@ -12,6 +12,7 @@ namespace isph {
 struct HealthLimits {
   double max_speed;       // [length/time]
   double half_height;     // plates at +- half_height
+  double penetration;     // a fluid particle deeper than this inside a wall surface has entered it
   const Body* body;       // may be null
 };
 

@@ -34,8 +34,11 @@ public:
   double rear_x() const override { return radius_; }
 
 private:
+  // An even count puts particles at theta = 0 and pi, the rear and front stagnation points on
+  // the centreline: with an odd count the stagnation streamline aims at a gap between two edge
+  // particles and carries fluid into the body.
   static std::vector<WallPoint> ring(double r, double dr) {
-    const int n = std::max(3, static_cast<int>(std::lround(2 * M_PI * r / dr)));
+    const int n = std::max(4, 2 * static_cast<int>(std::lround(M_PI * r / dr)));
     std::vector<WallPoint> points;
     for (int k = 0; k < n; ++k) {
       const double theta = 2 * M_PI * k / n;

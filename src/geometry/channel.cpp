@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace isph {
 
@@ -25,6 +26,21 @@ Channel build_channel(const Parameters& prm) {
       const double x = -g.upstream_length + i * dr, y = -half_h + j * dr;
       if (ch.body && ch.body->signed_distance(x, y) < g.fluid_clearance * dr - 1e-12) continue;
       s.push_back(x, y, Kind::fluid, Wall::none, -1, 0, 0);
+    }
+  }
+  if (g.position_noise > 0) {
+    // A fixed seed and one draw sequence in particle order: the same case gives the same start.
+    std::mt19937_64 rng(20070101);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const double max_shift = g.position_noise * dr;
+    for (std::size_t a = 0; a < s.size(); ++a) {
+      const double radius = max_shift * std::sqrt(unit(rng)), angle = 2 * M_PI * unit(rng);
+      const double x = ch.box.wrap_x(s.x[a] + radius * std::cos(angle));
+      const double y = s.y[a] + radius * std::sin(angle);
+      if (std::fabs(y) > half_h - 0.5 * dr) continue;  // keep the first row off the plates
+      if (ch.body && ch.body->signed_distance(x, y) < 0.5 * g.fluid_clearance * dr) continue;
+      s.x[a] = x;
+      s.y[a] = y;
     }
   }
   // Plates: edge particles on y = -H/2 and +H/2, dummies below / above on the same vertical.

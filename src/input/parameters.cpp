@@ -167,6 +167,10 @@ const std::vector<KeySpec>& key_table() {
                   "", "dummy particle layers behind each wall's edge layer (paper: 4)"),
       real_key("geometry", "fluid_clearance", &P::geometry, &GeometryParams::fluid_clearance, 0.5,
                0, 1.5, false, "dr", "lattice points nearer the body surface than this are not fluid"),
+      real_key("geometry", "position_noise", &P::geometry, &GeometryParams::position_noise, 0.0, 0,
+               0.3, false, "dr",
+               "fluid particles start displaced by a random vector of up to this length (fixed "
+               "seed): breaks the exact mirror symmetry of the lattice"),
       real_key("physics", "reynolds", &P::physics, &PhysicsParams::reynolds, 20.0, 0, inf, true, "",
                "Re = U0 D / nu"),
       real_key("physics", "bulk_velocity", &P::physics, &PhysicsParams::bulk_velocity, 1.0, 0, inf,
@@ -183,10 +187,24 @@ const std::vector<KeySpec>& key_table() {
       string_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, "monaghan",
                  {"monaghan", "morris"}, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
       string_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure,
-                 "copy_normal", {"copy_normal"},
-                 "dummy pressure rule: copy the edge particle's along the wall normal (paper)"),
+                 "body_force", {"copy_normal", "body_force"},
+                 "dummy pressure: the edge particle's ('copy_normal', the paper's literal rule, "
+                 "dp/dn = 0) or plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n)"),
+      string_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient,
+                 "symmetric", {"symmetric", "difference"},
+                 "pressure gradient: Eq. 10, sum V (p_a + p_b) grad W, or sum V (p_b - p_a) grad W"),
+      string_key("scheme", "pressure_level", &P::scheme, &SchemeParams::pressure_level,
+                 "minimum_zero", {"minimum_zero", "reference_zero"},
+                 "free level of the periodic closed problem: lowest pressure 0 (keeps the "
+                 "symmetric gradient, Eq. 10, repulsive) or 0 at a plate particle mid-channel"),
       real_key("scheme", "eta2_factor", &P::scheme, &SchemeParams::eta2_factor, 0.01, 0, 1, true,
                "", "eta^2 = eta2_factor h^2 in the viscous and Laplacian denominators"),
+      string_key("scheme", "shifting", &P::scheme, &SchemeParams::shifting, "none",
+                 {"none", "xu2009"},
+                 "particle shifting after the move: none (the paper) or Xu, Stansby & Laurence "
+                 "(2009)"),
+      real_key("scheme", "shifting_coefficient", &P::scheme, &SchemeParams::shifting_coefficient,
+               0.04, 0, 1, false, "", "C in Xu et al. (2009) Eq. 23 (they use 0.01-0.1)"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
                "end time (the paper runs to 520)"),
       real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",
@@ -239,6 +257,10 @@ const std::vector<KeySpec>& key_table() {
       real_key("stability", "max_speed_factor", &P::stability, &StabilityParams::max_speed_factor,
                20.0, 1, inf, false, "",
                "blow-up when any speed exceeds this times U0"),
+      real_key("stability", "penetration_depth", &P::stability, &StabilityParams::penetration_depth,
+               0.5, 0, 4, false, "dr",
+               "blow-up when a fluid particle is deeper than this inside a plate or the body "
+               "(the edge layer sits on the surface; 0.5 dr is halfway to the first dummy layer)"),
       string_key("restart", "file", &P::restart, &RestartParams::file, "", {},
                  "continue from this restart.h5 ('' = fresh start)"),
   };

@@ -17,6 +17,7 @@ struct GeometryParams {
   double dr;                 // initial lattice spacing [length]
   int wall_layers;           // dummy layers behind each edge layer
   double fluid_clearance;    // lattice points closer than this (in dr) to the body are dropped
+  double position_noise;     // fluid positions perturbed uniformly by up to this (in dr)
 };
 
 struct PhysicsParams {
@@ -30,8 +31,12 @@ struct SchemeParams {
   std::string kernel;         // 'quintic', 'cubic', 'wendland2'
   double h_over_dr;           // smoothing length over dr
   std::string viscous;        // 'monaghan' or 'morris'
-  std::string wall_pressure;  // 'copy_normal'
+  std::string wall_pressure;  // 'body_force' or 'copy_normal'
+  std::string pressure_level; // 'minimum_zero' or 'reference_zero'
+  std::string pressure_gradient;  // 'symmetric' (Eq. 10) or 'difference'
   double eta2_factor;         // eta^2 = eta2_factor h^2
+  std::string shifting;       // 'none' (paper) or 'xu2009'
+  double shifting_coefficient;  // C of Xu et al. (2009)
 };
 
 struct TimeParams {
@@ -71,7 +76,8 @@ struct OutputParams {
 };
 
 struct StabilityParams {
-  double max_speed_factor;  // blow-up when max|u| > factor * U0
+  double max_speed_factor;   // blow-up when max|u| > factor * U0
+  double penetration_depth;  // blow-up when a fluid particle is this deep (in dr) inside a wall
 };
 
 struct RestartParams {

@@ -25,7 +25,8 @@ ParallelEnvironment::~ParallelEnvironment() {
 }
 
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
-                              const std::vector<double>& divergence, double dt, double volume,
+                              const std::vector<double>& divergence,
+                              const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
                               PressureSystem& sys) {
   const std::size_t n = s.size();
@@ -57,12 +58,13 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
     for (std::size_t r = 0; r < rows; ++r) {
       const std::int32_t a = sys.row_particle[r];
       entries.clear();
-      double diagonal = 0;
+      double diagonal = 0, offset_source = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
         const double w = -laplacian_weight(list.F[k], list.r2[k], eta2, volume, density);
-        const std::int32_t b_unknown =
-            s.kind[b] == Kind::dummy ? sys.unknown_of[s.owner[b]] : sys.unknown_of[b];
+        const bool dummy = s.kind[b] == Kind::dummy;
+        if (dummy) offset_source += w * dummy_offset[b];
+        const std::int32_t b_unknown = dummy ? sys.unknown_of[s.owner[b]] : sys.unknown_of[b];
         if (b_unknown == static_cast<std::int32_t>(r)) continue;  // p_a - p_a: no coupling
         diagonal += w;
         entries.emplace_back(b_unknown, -w);
@@ -71,7 +73,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         entries.clear();  // p_ref = 0, scaled like its neighbours for the AMG hierarchy
         sys.rhs[r] = 0;
       } else {
-        sys.rhs[r] = -divergence[a] / dt;
+        sys.rhs[r] = -divergence[a] / dt + offset_source;
       }
       std::sort(entries.begin(), entries.end());
       std::int64_t out = capacity[r];
@@ -88,6 +90,16 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
       sys.row_size[r] = static_cast<std::int32_t>(out - capacity[r]);
     }
   }
+  // The periodic closed problem is singular: its rows sum to zero, and the discrete
+  // divergence does not sum exactly to zero, so the source is slightly incompatible. Pinning one
+  // row alone would put that whole mismatch at the reference particle as a point source; taking
+  // the mean out of the source first spreads it evenly (exact compatibility for the symmetric
+  // part of the operator, whose left null vector is the constant).
+  double source_sum = 0;
+  for (std::size_t r = 0; r < rows; ++r) source_sum += sys.rhs[r];
+  const double source_mean = source_sum / static_cast<double>(rows - 1);
+  for (std::size_t r = 0; r < rows; ++r)
+    if (static_cast<std::int32_t>(r) != sys.reference_row) sys.rhs[r] -= source_mean;
   sys.row_offset.resize(rows + 1);
   sys.row_offset[0] = 0;
   for (std::size_t r = 0; r < rows; ++r) sys.row_offset[r + 1] = sys.row_offset[r] + sys.row_size[r];

@@ -40,10 +40,12 @@ struct PressureSystem {
   std::size_t rows() const { return row_particle.size(); }
 };
 
-/// Builds rows  sum_b |A_ab| (p_a - p_b') = -(div u*)_a / dt  for every unknown a, b' being b or,
-/// for a dummy b, its owner edge particle; the reference particle's row is p = 0.
+/// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
+/// b has p_b = p_owner(b) + dummy_offset[b] (boundary/walls.hpp), the offsets moving to the
+/// right-hand side; the reference particle's row is p = 0.
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,
-                              const std::vector<double>& divergence, double dt, double volume,
+                              const std::vector<double>& divergence,
+                              const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
                               PressureSystem& system);
 

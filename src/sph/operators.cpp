@@ -20,16 +20,19 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
 }
 
 void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
-                       double density, std::vector<double>& gx, std::vector<double>& gy) {
+                       double density, std::vector<double>& gx, std::vector<double>& gy,
+                       GradientForm form) {
   const std::size_t n = list.rows();
   gx.resize(n);
   gy.resize(n);
   const double c = volume / density;
+  // (p_a + p_b) or (p_b - p_a): the same loop with the sign of p_a flipped.
+  const double own = form == GradientForm::symmetric ? 1.0 : -1.0;
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     double sx = 0, sy = 0;
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const double w = (p[a] + p[list.index[k]]) * list.F[k];
+      const double w = (own * p[a] + p[list.index[k]]) * list.F[k];
       sx += w * list.dx[k];
       sy += w * list.dy[k];
     }

@@ -19,9 +19,16 @@ namespace isph {
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
                          const std::vector<double>& v, double volume, std::vector<double>& div);
 
-/// Eq. 10 (symmetric form) for every particle, divided by rho.
+/// The two standard forms of the SPH pressure gradient.
+enum class GradientForm {
+  symmetric,   // Eq. 10: sum_b V (p_a + p_b) grad W; conserves momentum, depends on the level
+  difference,  // sum_b V (p_b - p_a) grad W; independent of the level, not pairwise symmetric
+};
+
+/// The pressure gradient divided by rho for every particle.
 void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
-                       double density, std::vector<double>& gx, std::vector<double>& gy);
+                       double density, std::vector<double>& gx, std::vector<double>& gy,
+                       GradientForm form = GradientForm::symmetric);
 
 /// The Laplacian weight A_ab of Eq. 13 for one pair.
 inline double laplacian_weight(double F, double r2, double eta2, double volume, double density) {

@@ -38,6 +38,7 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
                                  params.scheme.eta2_factor * params.smoothing_length() *
                                      params.smoothing_length())),
       wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
+      shifting_(make_shifting(params.scheme.shifting, params.scheme.shifting_coefficient)),
       pressure_solver_(comm, params.ppe),
       flow_control_(params.physics.bulk_velocity,
                     fluid_fraction(channel_.particles, params.geometry.dr * params.geometry.dr,
@@ -134,6 +135,7 @@ std::optional<std::string> Simulation::step() {
   measure_forces();
   correct_velocity();
   move_particles();
+  shift_particles();
   time_ += dt_;
   ++step_;
 
@@ -142,7 +144,9 @@ std::optional<std::string> Simulation::step() {
   report_.body_force = body_force_;
   report_.bulk_velocity = bulk_velocity(particles_, particles_.u, volume_, channel_area_);
   const HealthLimits limits{params_.stability.max_speed_factor * params_.physics.bulk_velocity,
-                            0.5 * channel_.height, channel_.body.get()};
+                            0.5 * channel_.height,
+                            params_.stability.penetration_depth * params_.geometry.dr,
+                            channel_.body.get()};
   if (auto problem = check_health(particles_, limits)) {
     time_ -= dt_;
     --step_;
@@ -202,20 +206,31 @@ void Simulation::predict_velocity() {
 void Simulation::assemble_pressure() {
   ScopedStage timer(times_, Stage::ppe_assembly);
   velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_);
-  assemble_pressure_system(neighbours_, particles_, divergence_, dt_, volume_, density_, eta2_,
-                           channel_.pressure_reference_id, pressure_system_);
+  wall_pressure_->offsets(particles_, body_force_, density_, dummy_offset_);
+  assemble_pressure_system(neighbours_, particles_, divergence_, dummy_offset_, dt_, volume_,
+                           density_, eta2_, channel_.pressure_reference_id, pressure_system_);
 }
 
 void Simulation::solve_pressure() {
   const auto& rows = pressure_system_.row_particle;
   unknown_pressure_.resize(rows.size());
-  for (std::size_t r = 0; r < rows.size(); ++r) unknown_pressure_[r] = particles_.p[rows[r]];
+  // Warm start from the last pressure, moved to the level the pinned row asks for.
+  const double guess_level = particles_.p[rows[pressure_system_.reference_row]];
+  for (std::size_t r = 0; r < rows.size(); ++r) unknown_pressure_[r] = particles_.p[rows[r]] - guess_level;
   report_.ppe = pressure_solver_.solve(pressure_system_, unknown_pressure_);
+  // The symmetric gradient (Eq. 10) depends on the free level: with p_a + p_b < 0 it pulls
+  // particles together (the tensile instability) and draws fluid into the walls. Lifting the
+  // lowest pressure to zero keeps every pair repulsive; the forces on the body do not depend on
+  // the level (level_free_body_force).
+  if (params_.scheme.pressure_level == "minimum_zero") {
+    const double lowest = *std::min_element(unknown_pressure_.begin(), unknown_pressure_.end());
+    for (double& p : unknown_pressure_) p -= lowest;
+  }
   times_.add(Stage::ppe_assembly, report_.ppe.transfer_seconds);
   times_.add(Stage::amg_setup, report_.ppe.setup_seconds);
   times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
   for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
-  wall_pressure_->apply(particles_);
+  wall_pressure_->apply(particles_, dummy_offset_);
 }
 
 WallForce Simulation::level_free_body_force() const {
@@ -245,7 +260,9 @@ void Simulation::measure_forces() {
 
 void Simulation::correct_velocity() {
   ScopedStage timer(times_, Stage::operators);
-  pressure_gradient(neighbours_, particles_.p, volume_, density_, grad_x_, grad_y_);
+  pressure_gradient(neighbours_, particles_.p, volume_, density_, grad_x_, grad_y_,
+                    params_.scheme.pressure_gradient == "symmetric" ? GradientForm::symmetric
+                                                                    : GradientForm::difference);
   const std::size_t n = particles_.size();
   double max_acceleration = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_acceleration)
@@ -267,6 +284,11 @@ void Simulation::move_particles() {
     particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * particles_.u[a]);
     particles_.y[a] += dt_ * particles_.v[a];
   }
+}
+
+void Simulation::shift_particles() {
+  ScopedStage timer(times_, Stage::operators);
+  shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, volume_, particles_);
 }
 
 // ---------------------------------------------------------------------------------------------

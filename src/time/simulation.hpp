@@ -19,6 +19,7 @@
 #include "particles/cell_list.hpp"
 #include "pressure/ppe_solver.hpp"
 #include "sph/operators.hpp"
+#include "sph/shifting.hpp"
 #include "util/stage_timer.hpp"
 
 namespace isph {
@@ -70,6 +71,7 @@ private:
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
   void move_particles();    // Eq. 9, periodic wrap in x
+  void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
 
   void set_initial_velocity();
   void restore(const RestartState& state);
@@ -82,6 +84,7 @@ private:
   NeighbourList neighbours_;
   std::unique_ptr<ViscousTerm> viscous_;
   std::unique_ptr<WallPressureRule> wall_pressure_;
+  std::unique_ptr<ParticleShifting> shifting_;
   PressureSolver pressure_solver_;
   PressureSystem pressure_system_;
   FlowRateControl flow_control_;
@@ -103,7 +106,7 @@ private:
   // Work arrays of the step.
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
-  std::vector<double> unknown_pressure_;
+  std::vector<double> unknown_pressure_, dummy_offset_;
   StepReport report_;
 };
 

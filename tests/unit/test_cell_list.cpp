@@ -1,1 +1,95 @@
+// Neighbour search against brute force, periodic wrap included, and the cell sort.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+
+using namespace isph;
+
+namespace {
+
+void compare_with_brute_force(bool periodic_y) {
+  DomainBox box{-3.0, 7.0, -1.0, 2.5, periodic_y};
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> ux(box.x_min, box.x_min + box.length_x);
+  std::uniform_real_distribution<double> uy(box.y_min, box.y_min + box.length_y);
+  std::vector<double> x, y;
+  for (int i = 0; i < 1500; ++i) {
+    x.push_back(ux(rng));
+    y.push_back(uy(rng));
+  }
+  // Particles on and next to the periodic seams and cell faces.
+  for (double s : {-3.0, -2.9999999, 3.9999999, 0.0}) {
+    x.push_back(s);
+    y.push_back(0.3);
+  }
+  const double radius = 0.37;
+  CellList cells(box, radius);
+  cells.bin(x, y);
+  NeighbourList list;
+  build_neighbour_list(cells, box, x, y, radius, list);
+  std::size_t wrapped = 0;
+  for (std::size_t a = 0; a < x.size(); ++a) {
+    std::set<int> expected, found;
+    for (std::size_t b = 0; b < x.size(); ++b) {
+      if (a == b) continue;
+      const double dx = box.wrap_dx(x[a] - x[b]), dy = box.wrap_dy(y[a] - y[b]);
+      if (dx * dx + dy * dy < radius * radius) {
+        expected.insert(static_cast<int>(b));
+        wrapped += std::fabs(x[a] - x[b]) > 0.5 * box.length_x;
+      }
+    }
+    for (auto k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      found.insert(list.index[k]);
+      const int b = list.index[k];
+      EXPECT_DOUBLE_EQ(list.dx[k], box.wrap_dx(x[a] - x[b]));
+      EXPECT_DOUBLE_EQ(list.dy[k], box.wrap_dy(y[a] - y[b]));
+    }
+    ASSERT_EQ(found, expected) << "particle " << a;
+    ASSERT_EQ(list.offset[a + 1] - list.offset[a], static_cast<std::int64_t>(expected.size()));
+  }
+  EXPECT_GT(wrapped, 10u);  // the test really exercised pairs across the seam
+}
+
+}  // namespace
+
+TEST(CellList, MatchesBruteForcePeriodicX) { compare_with_brute_force(false); }
+TEST(CellList, MatchesBruteForceDoublyPeriodic) { compare_with_brute_force(true); }
+
+TEST(CellList, SortedOrderGroupsParticlesByCell) {
+  DomainBox box{0.0, 4.0, 0.0, 4.0, false};
+  ParticleStore s;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 4.0);
+  for (int i = 0; i < 400; ++i) s.push_back(u(rng), u(rng), Kind::fluid, Wall::none, -1, 0, 0);
+  // A dummy owned by an edge particle must keep its owner through the reorder.
+  s.push_back(2.0, 0.0, Kind::edge, Wall::bottom_plate, -1, 0, 1);
+  s.push_back(2.0, -0.1, Kind::dummy, Wall::bottom_plate, 400, 0, 1);
+  s.refresh_owner_indices();
+  CellList cells(box, 0.5);
+  cells.bin(s.x, s.y);
+  s.reorder(cells.sorted_order());
+  int previous = -1;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const int c = cells.cell_of(s.x[i], s.y[i]);
+    EXPECT_GE(c, previous);
+    previous = c;
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.kind[i] != Kind::dummy) continue;
+    EXPECT_EQ(s.id[s.owner[i]], 400);
+    EXPECT_EQ(s.kind[s.owner[i]], Kind::edge);
+  }
+}
+
+TEST(DomainBox, WrapsPositionsIntoTheBox) {
+  DomainBox box{-3.0, 31.0, -3.0, 6.0, false};
+  EXPECT_NEAR(box.wrap_x(28.5), -2.5, 1e-12);
+  EXPECT_NEAR(box.wrap_x(-3.5), 27.5, 1e-12);
+  EXPECT_NEAR(box.wrap_dx(30.0), -1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(box.wrap_y(100.0), 100.0);
+}

@@ -1,1 +1,92 @@
+// Kernels (Eq. 2): normalisation in the continuum and on a lattice, and the gradient identity
+// sum_b V r_ab (x) grad_a W_ab = -I on an interior lattice point. Floating-point traps are on:
+// a division by zero or NaN inside a kernel fails the test.
+#include <fenv.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sph/kernels.hpp"
+
+using namespace isph;
+
+namespace {
+
+struct FpTraps {
+  FpTraps() { feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW); }
+  ~FpTraps() { fedisableexcept(FE_ALL_EXCEPT); }
+};
+
+template <class K>
+double continuum_integral(double h) {
+  // integral of W over the plane = integral_0^R W(r) 2 pi r dr (Simpson, 20000 intervals)
+  ScaledKernel<K> k{h};
+  const int n = 20000;
+  const double R = k.radius(), step = R / n;
+  double s = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double r = i * step, w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+    s += w * k.W(r) * 2 * M_PI * r;
+  }
+  return s * step / 3;
+}
+
+// F = (1/r) dW/dr against a central difference of W.
+template <class K>
+double max_gradient_mismatch(double h) {
+  ScaledKernel<K> k{h};
+  double worst = 0;
+  for (double q = 0.05; q < K::support - 0.05; q += 0.01) {
+    const double r = q * h, e = 1e-6 * h;
+    const double numeric = (k.W(r + e) - k.W(r - e)) / (2 * e) / r;
+    worst = std::max(worst, std::fabs(numeric - k.F(r)) / std::fabs(k.F(h)));
+  }
+  return worst;
+}
+
+template <class K>
+void lattice_sums(double h_over_dr, double& sum_w, double moment[2][2]) {
+  const double dr = 0.1, h = h_over_dr * dr, V = dr * dr;
+  ScaledKernel<K> k{h};
+  const int m = static_cast<int>(std::ceil(k.radius() / dr)) + 1;
+  sum_w = 0;
+  moment[0][0] = moment[0][1] = moment[1][0] = moment[1][1] = 0;
+  for (int i = -m; i <= m; ++i) {
+    for (int j = -m; j <= m; ++j) {
+      const double rx = -i * dr, ry = -j * dr, r = std::hypot(rx, ry);  // r_ab = r_a - r_b
+      sum_w += V * k.W(r);
+      if (r == 0 || r >= k.radius()) continue;
+      const double F = k.F(r);
+      moment[0][0] += V * rx * rx * F;
+      moment[0][1] += V * rx * ry * F;
+      moment[1][0] += V * ry * rx * F;
+      moment[1][1] += V * ry * ry * F;
+    }
+  }
+}
+
+template <class K>
+void check_kernel(double h_over_dr, double lattice_tolerance) {
+  FpTraps traps;
+  EXPECT_NEAR(continuum_integral<K>(0.13), 1.0, 1e-8);
+  EXPECT_LT(max_gradient_mismatch<K>(0.13), 1e-6);
+  ScaledKernel<K> k{0.13};
+  EXPECT_EQ(k.W(k.radius()), 0.0);
+  EXPECT_EQ(k.F(k.radius() * 1.01), 0.0);
+  EXPECT_TRUE(std::isfinite(k.F(1e-12)));
+  double sum_w, moment[2][2];
+  lattice_sums<K>(h_over_dr, sum_w, moment);
+  EXPECT_NEAR(sum_w, 1.0, lattice_tolerance);
+  EXPECT_NEAR(moment[0][0], -1.0, lattice_tolerance);
+  EXPECT_NEAR(moment[1][1], -1.0, lattice_tolerance);
+  EXPECT_NEAR(moment[0][1], 0.0, 1e-12);
+  EXPECT_NEAR(moment[1][0], 0.0, 1e-12);
+}
+
+}  // namespace
+
+// Lattice tolerances: a smooth kernel resolved by h/dr >= 1.2 sums to 1 within ~1e-3 on a
+// square lattice (the quintic far better); a kernel coded with a wrong constant misses by more.
+TEST(Kernels, QuinticSpline) { check_kernel<QuinticSpline>(1.3, 1e-4); }
+TEST(Kernels, CubicSpline) { check_kernel<CubicSpline>(1.3, 2e-3); }
+TEST(Kernels, WendlandC2) { check_kernel<WendlandC2>(1.3, 5e-3); }

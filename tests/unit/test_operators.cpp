@@ -1,1 +1,139 @@
+// SPH operators of section 2.2 on a doubly periodic lattice against analytic fields, with the
+// observed order of convergence as dr halves (h = 1.3 dr): SPH smoothing error is O(h^2), so
+// each operator must converge at close to second order.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "sph/operators.hpp"
+#include "support/lattice.hpp"
+
+using namespace isph;
+using isph::test::PeriodicLattice;
+
+namespace {
+
+constexpr double k2pi = 2 * M_PI;
+
+// Max error of an operator over the lattice of n x n particles.
+using ErrorOf = std::function<double(const PeriodicLattice&)>;
+
+double observed_order(const ErrorOf& error, double* fine_error = nullptr) {
+  const PeriodicLattice coarse(20, 1.3), fine(40, 1.3);
+  const double e_coarse = error(coarse), e_fine = error(fine);
+  if (fine_error) *fine_error = e_fine;
+  return std::log2(e_coarse / e_fine);
+}
+
+double max_abs_difference(const std::vector<double>& a, const std::function<double(std::size_t)>& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::fabs(a[i] - b(i)));
+  return worst;
+}
+
+}  // namespace
+
+TEST(Operators, DivergenceConvergesAtSecondOrder) {
+  double e_fine = 0;
+  const double order = observed_order(
+      [](const PeriodicLattice& L) {
+        const auto& s = L.particles;
+        std::vector<double> u(L.size()), v(L.size()), div;
+        for (std::size_t i = 0; i < L.size(); ++i) {
+          u[i] = std::sin(k2pi * s.x[i]);
+          v[i] = std::sin(k2pi * s.y[i]);
+        }
+        velocity_divergence(L.list, u, v, L.dr * L.dr, div);
+        return max_abs_difference(div, [&](std::size_t i) {
+          return k2pi * (std::cos(k2pi * s.x[i]) + std::cos(k2pi * s.y[i]));
+        }) / (2 * k2pi);
+      },
+      &e_fine);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(e_fine, 0.02);
+}
+
+TEST(Operators, PressureGradientConvergesAtSecondOrder) {
+  double e_fine = 0;
+  const double order = observed_order(
+      [](const PeriodicLattice& L) {
+        const auto& s = L.particles;
+        std::vector<double> p(L.size()), gx, gy;
+        for (std::size_t i = 0; i < L.size(); ++i)
+          p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
+        pressure_gradient(L.list, p, L.dr * L.dr, 1.0, gx, gy);
+        return std::max(max_abs_difference(gx, [&](std::size_t i) {
+                          return k2pi * std::cos(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
+                        }),
+                        max_abs_difference(gy, [&](std::size_t i) {
+                          return k2pi * std::sin(k2pi * s.x[i]) * std::cos(k2pi * s.y[i]);
+                        })) / k2pi;
+      },
+      &e_fine);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(e_fine, 0.02);
+}
+
+TEST(Operators, PpeLaplacianConvergesAtSecondOrder) {
+  double e_fine = 0;
+  const double order = observed_order(
+      [](const PeriodicLattice& L) {
+        const auto& s = L.particles;
+        std::vector<double> p(L.size()), lap;
+        for (std::size_t i = 0; i < L.size(); ++i)
+          p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
+        scalar_laplacian(L.list, p, L.dr * L.dr, 1.0, 0.01 * L.h * L.h, lap);
+        // Eq. 13 with this sign convention gives -lap(p): sum A_ab (p_a - p_b), A_ab < 0.
+        return max_abs_difference(lap, [&](std::size_t i) { return 2 * k2pi * k2pi * p[i]; }) /
+               (2 * k2pi * k2pi);
+      },
+      &e_fine);
+  EXPECT_GT(order, 1.7);
+  EXPECT_LT(e_fine, 0.03);
+}
+
+namespace {
+// nu lap u for the divergence-free field u = (sin kx cos ky, -cos kx sin ky): -2 k^2 nu u.
+double viscous_error(const PeriodicLattice& L, const std::string& form) {
+  const auto& s = L.particles;
+  const double nu = 0.05;
+  auto term = make_viscous_term(form, nu, L.dr * L.dr, 0.01 * L.h * L.h);
+  std::vector<double> u(L.size()), v(L.size()), ax, ay;
+  for (std::size_t i = 0; i < L.size(); ++i) {
+    u[i] = std::sin(k2pi * s.x[i]) * std::cos(k2pi * s.y[i]);
+    v[i] = -std::cos(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
+  }
+  term->accelerations(L.list, s.kind, u, v, ax, ay);
+  const double scale = 2 * k2pi * k2pi * nu;
+  return std::max(max_abs_difference(ax, [&](std::size_t i) { return -scale * u[i]; }),
+                  max_abs_difference(ay, [&](std::size_t i) { return -scale * v[i]; })) / scale;
+}
+}  // namespace
+
+TEST(Operators, MonaghanViscousTermConverges) {
+  double e_fine = 0;
+  const double order = observed_order([](const PeriodicLattice& L) { return viscous_error(L, "monaghan"); }, &e_fine);
+  EXPECT_GT(order, 1.7);
+  EXPECT_LT(e_fine, 0.03);
+}
+
+TEST(Operators, MorrisViscousTermConverges) {
+  double e_fine = 0;
+  const double order = observed_order([](const PeriodicLattice& L) { return viscous_error(L, "morris"); }, &e_fine);
+  EXPECT_GT(order, 1.7);
+  EXPECT_LT(e_fine, 0.03);
+}
+
+TEST(Operators, PairForcesAreAntisymmetric) {
+  // The viscous pair term must change sign when a and b swap, so the forces on the body are
+  // minus those on the fluid.
+  for (const char* form : {"monaghan", "morris"}) {
+    auto term = make_viscous_term(form, 0.1, 0.01, 1e-4);
+    double ax = 0, ay = 0, bx = 0, by = 0;
+    term->pair(0.3, -0.2, 0.05, 0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, ax, ay);
+    term->pair(-0.3, 0.2, -0.05, -0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, bx, by);
+    EXPECT_DOUBLE_EQ(ax, -bx) << form;
+    EXPECT_DOUBLE_EQ(ay, -by) << form;
+  }
+}

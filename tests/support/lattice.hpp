@@ -1,0 +1,41 @@
+// Test fixtures: regular lattices of particles and their neighbour lists.
+#pragma once
+#include <cmath>
+#include <vector>
+
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+#include "sph/kernels.hpp"
+
+namespace isph::test {
+
+/// A doubly periodic unit-square lattice of n x n fluid particles with its neighbour list.
+struct PeriodicLattice {
+  ParticleStore particles;
+  DomainBox box;
+  NeighbourList list;
+  double dr, h;
+
+  PeriodicLattice(int n, double h_over_dr, const std::string& kernel = "quintic") {
+    dr = 1.0 / n;
+    h = h_over_dr * dr;
+    box.x_min = 0;
+    box.length_x = 1;
+    box.y_min = 0;
+    box.length_y = 1;
+    box.periodic_y = true;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        particles.push_back((i + 0.5) * dr, (j + 0.5) * dr, Kind::fluid, Wall::none, -1, 0, 0);
+    particles.refresh_owner_indices();
+    with_kernel(kernel, h, [&](auto k) {
+      CellList cells(box, k.radius());
+      cells.bin(particles.x, particles.y);
+      build_neighbour_list(cells, box, particles.x, particles.y, k.radius(), list);
+      fill_kernel_gradients(k, list);
+    });
+  }
+  std::size_t size() const { return particles.size(); }
+};
+
+}  // namespace isph::test
