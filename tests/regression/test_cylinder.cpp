@@ -1,1 +1,65 @@
+// A short cylinder run in a shortened channel: conservation of mass and flow rate, no fluid in
+// the walls, a finite drag of the right size, near-zero lift (the case is mirror symmetric),
+// and drag independent of the free pressure level.
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "diagnostics/forces.hpp"
+#include "time/simulation.hpp"
+
+using namespace isph;
+
+namespace {
+Parameters short_cylinder(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> o = {"geometry.downstream_length=7", "geometry.position_noise=0.05",
+                                "output.directory=/tmp/isph_test_cylinder"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return default_parameters(o);
+}
+}  // namespace
+
+TEST(Cylinder, ShortRunConservesMassAndFlowRateAndKeepsFluidOutOfWalls) {
+  Simulation sim(short_cylinder(), MPI_COMM_WORLD);
+  const std::size_t fluid = sim.particles().count(Kind::fluid);
+  double cd_sum = 0, cl_sum = 0;
+  int samples = 0;
+  for (int step = 0; step < 200; ++step) {
+    const auto problem = sim.step();
+    ASSERT_FALSE(problem.has_value()) << *problem;
+    const StepReport& r = sim.last_step();
+    if (step > 20) {
+      EXPECT_NEAR(r.bulk_velocity, 1.0, 0.02) << "step " << step;
+    }
+    if (step >= 150) {
+      cd_sum += r.body_coefficients.x();
+      cl_sum += r.body_coefficients.y();
+      ++samples;
+    }
+  }
+  EXPECT_EQ(sim.particles().count(Kind::fluid), fluid);  // every particle keeps its mass
+  const auto& s = sim.particles();
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (s.kind[a] != Kind::fluid) continue;
+    ASSERT_LT(std::fabs(s.y[a]), 2.5);
+    ASSERT_GT(std::hypot(s.x[a], s.y[a]), 0.5);
+  }
+  const double cd = cd_sum / samples, cl = cl_sum / samples;
+  EXPECT_TRUE(std::isfinite(cd));
+  // Developing flow at t ~ 2-3 in a blocked (D/H = 0.2) channel: the converged steady drag of
+  // this geometry is 4.6, the paper's ISPH 4.0; a sign or scale error lands far outside.
+  EXPECT_GT(cd, 2.0);
+  EXPECT_LT(cd, 8.0);
+  EXPECT_LT(std::fabs(cl), 0.1 * cd);
+}
+
+TEST(Cylinder, DragDoesNotDependOnThePressureLevel) {
+  Simulation sim(short_cylinder(), MPI_COMM_WORLD);
+  for (int step = 0; step < 30; ++step) ASSERT_FALSE(sim.step().has_value());
+  const WallForce before = sim.level_free_body_force();
+  for (double& p : sim.particles().p) p += 123.0;
+  const WallForce after = sim.level_free_body_force();
+  EXPECT_NEAR(after.x(), before.x(), 1e-9 * std::fabs(before.x()));
+  EXPECT_NEAR(after.y(), before.y(), 1e-9 * std::fabs(before.x()));
+  EXPECT_GT(std::fabs(before.x()), 0.1);
+}

@@ -1,1 +1,43 @@
+// A run continued from a restart file reproduces the uninterrupted run bit for bit.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include "io/hdf5_io.hpp"
+#include "time/simulation.hpp"
+
+using namespace isph;
+
+TEST(Restart, ContinuedRunMatchesUninterruptedRun) {
+  const std::vector<std::string> base = {"geometry.downstream_length=5", "geometry.position_noise=0.05",
+                                         "time.sort_interval=7"};
+  const Parameters p = default_parameters(base);
+  Simulation straight(p, MPI_COMM_WORLD);
+  for (int i = 0; i < 40; ++i) ASSERT_FALSE(straight.step().has_value());
+
+  Simulation first(p, MPI_COMM_WORLD);
+  for (int i = 0; i < 17; ++i) ASSERT_FALSE(first.step().has_value());
+  const std::string path = "/tmp/isph_test_restart.h5";
+  write_restart(path, first.restart_state());
+  auto with_restart = base;
+  with_restart.push_back("restart.file=" + path);
+  Simulation second(default_parameters(with_restart), MPI_COMM_WORLD);
+  EXPECT_EQ(second.step_count(), 17);
+  for (int i = 17; i < 40; ++i) ASSERT_FALSE(second.step().has_value());
+  std::remove(path.c_str());
+
+  EXPECT_EQ(second.time(), straight.time());
+  const auto& a = straight.particles();
+  const auto& b = second.particles();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], b.id[i]);
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.y[i], b.y[i]);
+    ASSERT_EQ(a.u[i], b.u[i]);
+    ASSERT_EQ(a.v[i], b.v[i]);
+    ASSERT_EQ(a.p[i], b.p[i]);
+  }
+  EXPECT_EQ(second.last_step().body_coefficients.x(), straight.last_step().body_coefficients.x());
+}

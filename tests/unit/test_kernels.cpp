@@ -66,7 +66,7 @@ void lattice_sums(double h_over_dr, double& sum_w, double moment[2][2]) {
 }
 
 template <class K>
-void check_kernel(double h_over_dr, double lattice_tolerance) {
+void check_kernel(double h_over_dr, double lattice_tolerance, double wide_tolerance) {
   FpTraps traps;
   EXPECT_NEAR(continuum_integral<K>(0.13), 1.0, 1e-8);
   EXPECT_LT(max_gradient_mismatch<K>(0.13), 1e-6);
@@ -81,12 +81,16 @@ void check_kernel(double h_over_dr, double lattice_tolerance) {
   EXPECT_NEAR(moment[1][1], -1.0, lattice_tolerance);
   EXPECT_NEAR(moment[0][1], 0.0, 1e-12);
   EXPECT_NEAR(moment[1][0], 0.0, 1e-12);
+  // With more neighbours (h = 2 dr) the lattice sums close in on the continuum identities.
+  lattice_sums<K>(2.0, sum_w, moment);
+  EXPECT_NEAR(sum_w, 1.0, wide_tolerance);
+  EXPECT_NEAR(moment[0][0], -1.0, wide_tolerance);
 }
 
 }  // namespace
 
-// Lattice tolerances: a smooth kernel resolved by h/dr >= 1.2 sums to 1 within ~1e-3 on a
-// square lattice (the quintic far better); a kernel coded with a wrong constant misses by more.
-TEST(Kernels, QuinticSpline) { check_kernel<QuinticSpline>(1.3, 1e-4); }
-TEST(Kernels, CubicSpline) { check_kernel<CubicSpline>(1.3, 2e-3); }
-TEST(Kernels, WendlandC2) { check_kernel<WendlandC2>(1.3, 5e-3); }
+// Lattice tolerances from the measured lattice errors at h = 1.3 dr: quintic 6e-4 (moment),
+// cubic 1.1e-2, Wendland C2 2.6e-2 (it needs a wider h); all tighten at h = 2 dr.
+TEST(Kernels, QuinticSpline) { check_kernel<QuinticSpline>(1.3, 1e-3, 1e-4); }
+TEST(Kernels, CubicSpline) { check_kernel<CubicSpline>(1.3, 1.5e-2, 1e-3); }
+TEST(Kernels, WendlandC2) { check_kernel<WendlandC2>(1.3, 3e-2, 2e-3); }

@@ -19,8 +19,9 @@ constexpr double k2pi = 2 * M_PI;
 // Max error of an operator over the lattice of n x n particles.
 using ErrorOf = std::function<double(const PeriodicLattice&)>;
 
-double observed_order(const ErrorOf& error, double* fine_error = nullptr) {
-  const PeriodicLattice coarse(20, 1.3), fine(40, 1.3);
+double observed_order(const ErrorOf& error, double* fine_error = nullptr, int n = 20,
+                      double h_over_dr = 1.3) {
+  const PeriodicLattice coarse(n, h_over_dr), fine(2 * n, h_over_dr);
   const double e_coarse = error(coarse), e_fine = error(fine);
   if (fine_error) *fine_error = e_fine;
   return std::log2(e_coarse / e_fine);
@@ -75,30 +76,34 @@ TEST(Operators, PressureGradientConvergesAtSecondOrder) {
   EXPECT_LT(e_fine, 0.02);
 }
 
+namespace {
+double laplacian_error(const PeriodicLattice& L, double eta2_factor) {
+  const auto& s = L.particles;
+  std::vector<double> p(L.size()), lap;
+  for (std::size_t i = 0; i < L.size(); ++i) p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
+  scalar_laplacian(L.list, p, L.dr * L.dr, 1.0, eta2_factor * L.h * L.h, lap);
+  return max_abs_difference(lap, [&](std::size_t i) { return -2 * k2pi * k2pi * p[i]; }) /
+         (2 * k2pi * k2pi);
+}
+}  // namespace
+
+// Eq. 13 with eta -> 0 converges at second order; eta^2 = 0.01 h^2 (the paper) leaves a bias
+// of about eta^2 / <r^2>, measured 0.8 % at h = 1.3 dr, that does not shrink with dr.
 TEST(Operators, PpeLaplacianConvergesAtSecondOrder) {
   double e_fine = 0;
-  const double order = observed_order(
-      [](const PeriodicLattice& L) {
-        const auto& s = L.particles;
-        std::vector<double> p(L.size()), lap;
-        for (std::size_t i = 0; i < L.size(); ++i)
-          p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
-        scalar_laplacian(L.list, p, L.dr * L.dr, 1.0, 0.01 * L.h * L.h, lap);
-        // Eq. 13 with this sign convention gives -lap(p): sum A_ab (p_a - p_b), A_ab < 0.
-        return max_abs_difference(lap, [&](std::size_t i) { return 2 * k2pi * k2pi * p[i]; }) /
-               (2 * k2pi * k2pi);
-      },
-      &e_fine);
-  EXPECT_GT(order, 1.7);
-  EXPECT_LT(e_fine, 0.03);
+  const double order =
+      observed_order([](const PeriodicLattice& L) { return laplacian_error(L, 1e-10); }, &e_fine);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(e_fine, 0.02);
+  EXPECT_LT(laplacian_error(PeriodicLattice(160, 1.3), 0.01), 0.012);
 }
 
 namespace {
 // nu lap u for the divergence-free field u = (sin kx cos ky, -cos kx sin ky): -2 k^2 nu u.
-double viscous_error(const PeriodicLattice& L, const std::string& form) {
+double viscous_error(const PeriodicLattice& L, const std::string& form, double eta2_factor = 0.01) {
   const auto& s = L.particles;
   const double nu = 0.05;
-  auto term = make_viscous_term(form, nu, L.dr * L.dr, 0.01 * L.h * L.h);
+  auto term = make_viscous_term(form, nu, L.dr * L.dr, eta2_factor * L.h * L.h);
   std::vector<double> u(L.size()), v(L.size()), ax, ay;
   for (std::size_t i = 0; i < L.size(); ++i) {
     u[i] = std::sin(k2pi * s.x[i]) * std::cos(k2pi * s.y[i]);
@@ -111,18 +116,25 @@ double viscous_error(const PeriodicLattice& L, const std::string& form) {
 }
 }  // namespace
 
+// Monaghan's form rests on fourth moments of the kernel over the neighbours, which a square
+// lattice at h = 1.3 dr does not make isotropic: measured, its error levels off at 5 % as dr
+// shrinks. With h = 2 dr the lattice error is small and the smoothing error converges.
 TEST(Operators, MonaghanViscousTermConverges) {
   double e_fine = 0;
-  const double order = observed_order([](const PeriodicLattice& L) { return viscous_error(L, "monaghan"); }, &e_fine);
-  EXPECT_GT(order, 1.7);
-  EXPECT_LT(e_fine, 0.03);
+  const double order = observed_order(
+      [](const PeriodicLattice& L) { return viscous_error(L, "monaghan"); }, &e_fine, 40, 2.0);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(e_fine, 0.005);
+  EXPECT_LT(viscous_error(PeriodicLattice(80, 1.3), "monaghan"), 0.06);
 }
 
+// Morris' form is the Laplacian of Eq. 13 applied to each velocity component.
 TEST(Operators, MorrisViscousTermConverges) {
   double e_fine = 0;
-  const double order = observed_order([](const PeriodicLattice& L) { return viscous_error(L, "morris"); }, &e_fine);
-  EXPECT_GT(order, 1.7);
-  EXPECT_LT(e_fine, 0.03);
+  const double order = observed_order(
+      [](const PeriodicLattice& L) { return viscous_error(L, "morris", 1e-10); }, &e_fine);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(e_fine, 0.02);
 }
 
 TEST(Operators, PairForcesAreAntisymmetric) {

@@ -1,1 +1,57 @@
+// Plane Poiseuille flow in the empty periodic channel, started from rest and driven at constant
+// flow rate: the profile must approach u = 1.5 U0 (1 - (2y/H)^2). H = 1, nu = 0.1 (Re = 10 on
+// D = 1), run to t = 4 (about 4 diffusion times H^2 / (pi^2 nu)).
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "time/simulation.hpp"
+
+using namespace isph;
+
+namespace {
+// Max |u - u_exact| / (1.5 U0) over the fluid particles, and the worst |v|.
+double profile_error(double dr, const std::string& viscous, double* max_v) {
+  const Parameters p = default_parameters(
+      {"geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
+       "geometry.downstream_length=1.2", "geometry.dr=" + std::to_string(dr),
+       "physics.reynolds=10", "time.initial_velocity=rest", "time.t_end=4",
+       "scheme.viscous=" + viscous});
+  Simulation sim(p, MPI_COMM_WORLD);
+  while (sim.time() < 4.0 - 1e-12) {
+    const auto problem = sim.step();
+    if (problem) {
+      ADD_FAILURE() << *problem;
+      return 1e9;
+    }
+  }
+  double worst = 0;
+  *max_v = 0;
+  const auto& s = sim.particles();
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (s.kind[a] != Kind::fluid) continue;
+    const double eta = 2 * s.y[a];
+    worst = std::max(worst, std::fabs(s.u[a] - 1.5 * (1 - eta * eta)) / 1.5);
+    *max_v = std::max(*max_v, std::fabs(s.v[a]));
+  }
+  EXPECT_NEAR(sim.last_step().bulk_velocity, 1.0, 1e-3);
+  return worst;
+}
+}  // namespace
+
+TEST(Poiseuille, MonaghanViscosityApproachesTheAnalyticProfile) {
+  double v_coarse = 0, v_fine = 0;
+  const double coarse = profile_error(0.1, "monaghan", &v_coarse);
+  const double fine = profile_error(0.05, "monaghan", &v_fine);
+  std::printf("Poiseuille (Monaghan): max error %.4f at dr = H/10, %.4f at dr = H/20\n", coarse, fine);
+  EXPECT_LT(fine, 0.03);
+  EXPECT_LT(fine, coarse);
+  EXPECT_LT(v_fine, 0.01);  // measured 2.6e-3: the pinned pressure row breaks x-invariance slightly
+}
+
+TEST(Poiseuille, MorrisViscosityApproachesTheAnalyticProfile) {
+  double v = 0;
+  const double fine = profile_error(0.05, "morris", &v);
+  std::printf("Poiseuille (Morris): max error %.4f at dr = H/20\n", fine);
+  EXPECT_LT(fine, 0.03);
+}

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# isph on invalid input: a message naming file, line and key; exit status 2; no output folder.
+set -u
+isph=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail=0
+check() {  # name, expected message piece, isph arguments...
+  local name=$1 expected=$2
+  shift 2
+  "$isph" "$@" output.directory="$work/out_$name" >"$work/stdout" 2>"$work/stderr"
+  local rc=$?
+  if [ $rc -ne 2 ]; then echo "FAIL $name: exit status $rc, expected 2"; fail=1; fi
+  if ! grep -qF -- "$expected" "$work/stderr"; then
+    echo "FAIL $name: stderr lacks '$expected':"; cat "$work/stderr"; fail=1
+  fi
+  if [ -e "$work/out_$name" ]; then echo "FAIL $name: output folder was created"; fail=1; fi
+}
+printf '&geometry\n  body = "circle"\n  radius = 2\n/\n' > unknown_key.nml
+check unknown_key "unknown_key.nml:3: key 'geometry.radius': unknown key" unknown_key.nml
+printf '&geometry\n/\n&mesh\n/\n' > unknown_group.nml
+check unknown_group "unknown_group.nml:3: unknown group '&mesh'" unknown_group.nml
+printf '&time\n  t_end = .true.\n/\n' > wrong_type.nml
+check wrong_type "wrong_type.nml:2: key 'time.t_end': expected a real number" wrong_type.nml
+printf '&physics\n  reynolds = -20\n/\n' > range.nml
+check range "range.nml:2: key 'physics.reynolds': value -20 out of range" range.nml
+printf '&scheme\n  kernel = "quintic"\n  h_over_dr = 1.6\n/\n' > inconsistent.nml
+check inconsistent "inconsistent.nml:3: key 'scheme.h_over_dr': kernel support" inconsistent.nml
+check unreadable "missing.nml: cannot open the input file" missing.nml
+printf '&time\n/\n' > ok.nml
+check override "command line argument 1: key 'time.cfl': value 5 out of range" ok.nml time.cfl=5
+exit $fail
