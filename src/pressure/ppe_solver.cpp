@@ -69,13 +69,17 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         diagonal += w;
         entries.emplace_back(b_unknown, -w);
       }
-      if (static_cast<std::int32_t>(r) == sys.reference_row) {
-        entries.clear();  // p_ref = 0, scaled like its neighbours for the AMG hierarchy
-        sys.rhs[r] = 0;
-      } else {
-        sys.rhs[r] = -divergence[a] / dt + offset_source;
-      }
+      sys.rhs[r] = -divergence[a] / dt + offset_source;
       std::sort(entries.begin(), entries.end());
+      if (static_cast<std::int32_t>(r) == sys.reference_row) {
+        // Keep the real equation for the compatibility correction, then pin p_ref = 0
+        // (diagonal kept so the row is scaled like its neighbours for the AMG hierarchy).
+        sys.reference_equation = entries;
+        sys.reference_equation.emplace_back(static_cast<std::int32_t>(r), diagonal);
+        sys.reference_rhs = sys.rhs[r];
+        sys.rhs[r] = 0;
+        entries.clear();
+      }
       std::int64_t out = capacity[r];
       column[out] = static_cast<std::int32_t>(r);
       value[out++] = diagonal;
@@ -90,16 +94,6 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
       sys.row_size[r] = static_cast<std::int32_t>(out - capacity[r]);
     }
   }
-  // The periodic closed problem is singular: its rows sum to zero, and the discrete
-  // divergence does not sum exactly to zero, so the source is slightly incompatible. Pinning one
-  // row alone would put that whole mismatch at the reference particle as a point source; taking
-  // the mean out of the source first spreads it evenly (exact compatibility for the symmetric
-  // part of the operator, whose left null vector is the constant).
-  double source_sum = 0;
-  for (std::size_t r = 0; r < rows; ++r) source_sum += sys.rhs[r];
-  const double source_mean = source_sum / static_cast<double>(rows - 1);
-  for (std::size_t r = 0; r < rows; ++r)
-    if (static_cast<std::int32_t>(r) != sys.reference_row) sys.rhs[r] -= source_mean;
   sys.row_offset.resize(rows + 1);
   sys.row_offset[0] = 0;
   for (std::size_t r = 0; r < rows; ++r) sys.row_offset[r + 1] = sys.row_offset[r] + sys.row_size[r];
@@ -173,19 +167,44 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_ParCSRBiCGSTABSetup(krylov, parcsr_A, par_b, par_x);  // builds the AMG hierarchy
   double t2 = omp_get_wtime();
   stats.setup_seconds = t2 - t1;
-  HYPRE_ParCSRBiCGSTABSolve(krylov, parcsr_A, par_b, par_x);
-  HYPRE_Int iterations = 0;
-  HYPRE_ParCSRBiCGSTABGetNumIterations(krylov, &iterations);
-  HYPRE_Real residual = 0;
-  HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(krylov, &residual);
+  auto run_solve = [&] {
+    HYPRE_ParCSRBiCGSTABSolve(krylov, parcsr_A, par_b, par_x);
+    HYPRE_Int iterations = 0;
+    HYPRE_ParCSRBiCGSTABGetNumIterations(krylov, &iterations);
+    HYPRE_Real residual = 0;
+    HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(krylov, &residual);
+    HYPRE_ClearAllErrors();
+    stats.iterations += iterations;
+    stats.relative_residual = std::max(stats.relative_residual, static_cast<double>(residual));
+  };
+  run_solve();
+  HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
+
+  // Compatibility. The rows sum to zero, but the matrix is not symmetric, so the source is
+  // compatible only up to an unknown left null vector; pinning p_ref alone would leave that
+  // mismatch as a point source at the reference particle, whose pressure spreads along the
+  // channel in proportion to its length. Solve once more with a uniform unit source (same
+  // hierarchy), and add the multiple alpha of it that satisfies the reference row's own
+  // equation: then every row holds with the mismatch spread as a uniform source alpha.
+  uniform_response_.resize(rows, 0.0);
+  std::vector<double> ones(rows, 1.0);
+  ones[sys.reference_row] = 0.0;
+  HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
+  HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+  run_solve();
+  HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+  double row_of_p = 0, row_of_response = 0;
+  for (const auto& [column, coefficient] : sys.reference_equation) {
+    row_of_p += coefficient * pressure[column];
+    row_of_response += coefficient * uniform_response_[column];
+  }
+  const double alpha = (sys.reference_rhs - row_of_p) / (row_of_response - 1.0);
+  for (std::size_t r = 0; r < pressure.size(); ++r) pressure[r] += alpha * uniform_response_[r];
+  stats.uniform_source = alpha;
   double t3 = omp_get_wtime();
   stats.solve_seconds = t3 - t2;
-  stats.iterations = iterations;
-  stats.relative_residual = residual;
-  stats.converged = std::isfinite(residual) && residual <= params_.tolerance;
-  HYPRE_ClearAllErrors();
-
-  HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
+  stats.converged = std::isfinite(stats.relative_residual) && stats.relative_residual <= params_.tolerance &&
+                    std::isfinite(alpha);
   HYPRE_ParCSRBiCGSTABDestroy(krylov);
   HYPRE_BoomerAMGDestroy(amg);
   HYPRE_IJVectorDestroy(b);

@@ -5,11 +5,13 @@
 // Unknowns: fluid and edge particles. A dummy particle takes its edge particle's pressure
 // (section 2.3), so a dummy neighbour's coefficient goes to its owner's column: the matrix is
 // not symmetric. Rows sum to zero (a periodic closed domain fixes p only up to a constant), so
-// one reference row is replaced by p_ref = 0.
+// one reference row is replaced by p_ref = 0, and the part of the source that the singular
+// system cannot take is spread uniformly over the domain (see PressureSolver::solve).
 #pragma once
 #include <mpi.h>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "input/parameters.hpp"
@@ -37,6 +39,8 @@ struct PressureSystem {
   std::vector<double> value;
   std::vector<double> rhs;
   std::int32_t reference_row = -1;
+  std::vector<std::pair<std::int32_t, double>> reference_equation;  // the row that p_ref = 0 replaced
+  double reference_rhs = 0;
   std::size_t rows() const { return row_particle.size(); }
 };
 
@@ -53,6 +57,7 @@ struct SolveStats {
   int iterations = 0;
   double relative_residual = 0;
   bool converged = false;
+  double uniform_source = 0;  // the incompatible part of the source, spread uniformly
   double setup_seconds = 0, solve_seconds = 0, transfer_seconds = 0;
 };
 
@@ -69,6 +74,7 @@ public:
 private:
   MPI_Comm comm_;
   PpeParams params_;
+  std::vector<double> uniform_response_;  // response to a uniform unit source (warm start)
 };
 
 }  // namespace isph
