@@ -5,6 +5,7 @@
 // independent of x), and it is not the plain particle mean, which is larger by
 // H L / (N_fluid V).
 #pragma once
+#include <cmath>
 #include <vector>
 
 #include "particles/particle_store.hpp"
@@ -20,13 +21,22 @@ public:
   /// `fluid_fraction` = N_fluid V / (H L): how much a uniform acceleration moves U_b.
   FlowRateControl(double target_bulk_velocity, double fluid_fraction)
       : target_(target_bulk_velocity), fluid_fraction_(fluid_fraction) {}
-  /// F_e that brings U_b from `bulk_before_forcing` to U0 within one step of length dt.
-  double body_force(double bulk_before_forcing, double dt) const {
-    return (target_ - bulk_before_forcing) / (dt * fluid_fraction_);
+  /// F_e that brings U_b from `bulk_before_forcing` to the target at time t + dt.
+  double body_force(double bulk_before_forcing, double t, double dt) const {
+    return (target(t + dt) - bulk_before_forcing) / (dt * fluid_fraction_);
   }
+  /// U0, reached smoothly over `ramp_time` (U0 sin^2(pi t / 2 t_ramp)) so that a start does not
+  /// produce an impulsive pressure field.
+  double target(double t) const {
+    if (t >= ramp_time_) return target_;
+    const double s = std::sin(0.5 * M_PI * t / ramp_time_);
+    return target_ * s * s;
+  }
+  void set_ramp_time(double t) { ramp_time_ = t; }
 
 private:
   double target_, fluid_fraction_;
+  double ramp_time_ = 0;
 };
 
 }  // namespace isph

@@ -187,7 +187,7 @@ const std::vector<KeySpec>& key_table() {
       string_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, "monaghan",
                  {"monaghan", "morris"}, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
       string_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure,
-                 "body_force", {"copy_normal", "body_force"},
+                 "copy_normal", {"copy_normal", "body_force"},
                  "dummy pressure: the edge particle's ('copy_normal', the paper's literal rule, "
                  "dp/dn = 0) or plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n)"),
       string_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient,
@@ -217,6 +217,9 @@ const std::vector<KeySpec>& key_table() {
                "upper bound on dt"),
       string_key("time", "initial_velocity", &P::time, &TimeParams::initial_velocity, "poiseuille",
                  {"poiseuille", "rest"}, "fluid starts with the Poiseuille profile of U0, or at rest"),
+      real_key("time", "ramp_time", &P::time, &TimeParams::ramp_time, 0.0, 0, inf, false, "time",
+               "the bulk velocity target rises as U0 sin^2(pi t / 2 ramp_time) (use with a start "
+               "from rest; 0: U0 from the first step)"),
       integer_key("time", "sort_interval", &P::time, &TimeParams::sort_interval, 20, 1, 1e6, "steps",
                   "steps between reorderings of the particles by cell"),
       integer_key("time", "max_steps", &P::time, &TimeParams::max_steps, 0, 0, 1e12, "steps",

@@ -31,7 +31,7 @@ struct SchemeParams {
   std::string kernel;         // 'quintic', 'cubic', 'wendland2'
   double h_over_dr;           // smoothing length over dr
   std::string viscous;        // 'monaghan' or 'morris'
-  std::string wall_pressure;  // 'body_force' or 'copy_normal'
+  std::string wall_pressure;  // 'copy_normal' or 'body_force'
   std::string pressure_level; // 'minimum_zero' or 'reference_zero'
   std::string pressure_gradient;  // 'symmetric' (Eq. 10) or 'difference'
   double eta2_factor;         // eta^2 = eta2_factor h^2
@@ -46,6 +46,7 @@ struct TimeParams {
   double visc_coeff;   // C_nu in dt <= C_nu h^2 / nu
   double dt_max;
   std::string initial_velocity;  // 'poiseuille' or 'rest'
+  double ramp_time;              // bulk velocity ramps from 0 to U0 over this time (rest start)
   int sort_interval;             // steps between cell sorts of the particle store
   long max_steps;                // 0: no limit
 };

@@ -52,6 +52,7 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
   h_ = params.smoothing_length();
   eta2_ = params.scheme.eta2_factor * h_ * h_;
   channel_area_ = params.geometry.channel_height * params.domain_length();
+  flow_control_.set_ramp_time(params.time.ramp_time);
   if (params.restart.file.empty()) {
     set_initial_velocity();
     next_snapshot_time_ = 0;
@@ -197,7 +198,8 @@ void Simulation::predict_velocity() {
     u_star_[a] = fluid ? particles_.u[a] + dt_ * visc_x_[a] : 0.0;
     v_star_[a] = fluid ? particles_.v[a] + dt_ * visc_y_[a] : 0.0;
   }
-  body_force_ = flow_control_.body_force(bulk_velocity(particles_, u_star_, volume_, channel_area_), dt_);
+  body_force_ = flow_control_.body_force(bulk_velocity(particles_, u_star_, volume_, channel_area_),
+                                         time_, dt_);
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a)
     if (particles_.kind[a] == Kind::fluid) u_star_[a] += dt_ * body_force_;
