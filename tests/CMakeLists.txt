@@ -7,6 +7,7 @@ add_executable(isph_tests
   unit/test_operators.cpp
   unit/test_geometry.cpp
   unit/test_ppe.cpp
+  unit/test_shifting.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp
   validation/test_poiseuille.cpp
@@ -21,3 +22,5 @@ gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:isph>)
 # Every shipped case starts and runs a few steps.
 add_test(NAME cli.input_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/input_cases.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input)
+# A blow-up is detected, reported, and never written out as data.
+add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)

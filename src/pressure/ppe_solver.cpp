@@ -186,7 +186,9 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   // channel in proportion to its length. Solve once more with a uniform unit source (same
   // hierarchy), and add the multiple alpha of it that satisfies the reference row's own
   // equation: then every row holds with the mismatch spread as a uniform source alpha.
-  uniform_response_.resize(rows, 0.0);
+  // Cold start (zero guess): a warm start would carry solver state between steps that the
+  // restart file does not hold, and a restarted run must match an uninterrupted one.
+  uniform_response_.assign(rows, 0.0);
   std::vector<double> ones(rows, 1.0);
   ones[sys.reference_row] = 0.0;
   HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());

@@ -74,7 +74,7 @@ public:
 private:
   MPI_Comm comm_;
   PpeParams params_;
-  std::vector<double> uniform_response_;  // response to a uniform unit source (warm start)
+  std::vector<double> uniform_response_;  // response to a uniform unit source
 };
 
 }  // namespace isph

@@ -32,13 +32,13 @@ public:
       double mean_distance = 0;
       for (std::int64_t k = begin; k < end; ++k) {
         const std::int32_t b = list.index[k];
-        mean_distance += std::hypot(box.wrap_dx(s.x[a] - s.x[b]), s.y[a] - s.y[b]);
+        mean_distance += std::hypot(box.wrap_dx(s.x[a] - s.x[b]), box.wrap_dy(s.y[a] - s.y[b]));
       }
       mean_distance /= static_cast<double>(end - begin);
       double sx = 0, sy = 0;
       for (std::int64_t k = begin; k < end; ++k) {
         const std::int32_t b = list.index[k];
-        const double dx = box.wrap_dx(s.x[a] - s.x[b]), dy = s.y[a] - s.y[b];
+        const double dx = box.wrap_dx(s.x[a] - s.x[b]), dy = box.wrap_dy(s.y[a] - s.y[b]);
         const double r2 = dx * dx + dy * dy;
         if (r2 <= 0) continue;
         const double w = mean_distance * mean_distance / (r2 * std::sqrt(r2));

@@ -6,16 +6,18 @@
 #include <cmath>
 
 #include "diagnostics/forces.hpp"
+#include "input/parameters.hpp"
 #include "time/simulation.hpp"
 
 using namespace isph;
 
 namespace {
+// The shipped circle case (input/circle_re20.nml) in a channel shortened to L_D = 7.
 Parameters short_cylinder(const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> o = {"geometry.downstream_length=7", "geometry.position_noise=0.05",
+  std::vector<std::string> o = {"geometry.downstream_length=7",
                                 "output.directory=/tmp/isph_test_cylinder"};
   o.insert(o.end(), extra.begin(), extra.end());
-  return default_parameters(o);
+  return load_parameters(ISPH_SOURCE_DIR "/input/circle_re20.nml", o);
 }
 }  // namespace
 
@@ -47,14 +49,15 @@ TEST(Cylinder, ShortRunConservesMassAndFlowRateAndKeepsFluidOutOfWalls) {
   const double cd = cd_sum / samples, cl = cl_sum / samples;
   EXPECT_TRUE(std::isfinite(cd));
   // Developing flow at t ~ 2-3 in a blocked (D/H = 0.2) channel: the converged steady drag of
-  // this geometry is 4.6, the paper's ISPH 4.0; a sign or scale error lands far outside.
-  EXPECT_GT(cd, 2.0);
+  // this geometry is 4.64, the paper's ISPH 3.99; a sign or scale error lands far outside.
+  EXPECT_GT(cd, 3.0);
   EXPECT_LT(cd, 8.0);
   EXPECT_LT(std::fabs(cl), 0.1 * cd);
 }
 
 TEST(Cylinder, DragDoesNotDependOnThePressureLevel) {
-  Simulation sim(short_cylinder(), MPI_COMM_WORLD);
+  // The paper's symmetric gradient (Eq. 10), where the level matters most to the dynamics.
+  Simulation sim(short_cylinder({"scheme.pressure_gradient=symmetric"}), MPI_COMM_WORLD);
   for (int step = 0; step < 30; ++step) ASSERT_FALSE(sim.step().has_value());
   const WallForce before = sim.level_free_body_force();
   for (double& p : sim.particles().p) p += 123.0;

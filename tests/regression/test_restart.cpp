@@ -10,9 +10,10 @@
 using namespace isph;
 
 TEST(Restart, ContinuedRunMatchesUninterruptedRun) {
-  const std::vector<std::string> base = {"geometry.downstream_length=5", "geometry.position_noise=0.05",
-                                         "time.sort_interval=7"};
-  const Parameters p = default_parameters(base);
+  // The shipped circle case, shortened; shifting and noise included.
+  const std::string input = ISPH_SOURCE_DIR "/input/circle_re20.nml";
+  const std::vector<std::string> base = {"geometry.downstream_length=5", "time.sort_interval=7"};
+  const Parameters p = load_parameters(input, base);
   Simulation straight(p, MPI_COMM_WORLD);
   for (int i = 0; i < 40; ++i) ASSERT_FALSE(straight.step().has_value());
 
@@ -22,7 +23,7 @@ TEST(Restart, ContinuedRunMatchesUninterruptedRun) {
   write_restart(path, first.restart_state());
   auto with_restart = base;
   with_restart.push_back("restart.file=" + path);
-  Simulation second(default_parameters(with_restart), MPI_COMM_WORLD);
+  Simulation second(load_parameters(input, with_restart), MPI_COMM_WORLD);
   EXPECT_EQ(second.step_count(), 17);
   for (int i = 17; i < 40; ++i) ASSERT_FALSE(second.step().has_value());
   std::remove(path.c_str());

@@ -55,15 +55,19 @@ TEST(Operators, DivergenceConvergesAtSecondOrder) {
   EXPECT_LT(e_fine, 0.02);
 }
 
-TEST(Operators, PressureGradientConvergesAtSecondOrder) {
+class PressureGradient : public ::testing::TestWithParam<GradientForm> {};
+
+TEST_P(PressureGradient, ConvergesAtSecondOrder) {
   double e_fine = 0;
+  const GradientForm form = GetParam();
   const double order = observed_order(
-      [](const PeriodicLattice& L) {
+      [form](const PeriodicLattice& L) {
         const auto& s = L.particles;
         std::vector<double> p(L.size()), gx, gy;
         for (std::size_t i = 0; i < L.size(); ++i)
           p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
-        pressure_gradient(L.list, p, L.dr * L.dr, 1.0, gx, gy);
+        for (double& value : p) value += 10.0;  // a free level: no effect on either form here
+        pressure_gradient(L.list, p, L.dr * L.dr, 1.0, gx, gy, form);
         return std::max(max_abs_difference(gx, [&](std::size_t i) {
                           return k2pi * std::cos(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
                         }),
@@ -75,6 +79,9 @@ TEST(Operators, PressureGradientConvergesAtSecondOrder) {
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.02);
 }
+
+INSTANTIATE_TEST_SUITE_P(Forms, PressureGradient,
+                         ::testing::Values(GradientForm::symmetric, GradientForm::difference));
 
 namespace {
 double laplacian_error(const PeriodicLattice& L, double eta2_factor) {

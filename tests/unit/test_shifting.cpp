@@ -1,0 +1,77 @@
+// Particle shifting (Xu, Stansby & Laurence 2009): no shift on a perfect lattice, and on a
+// perturbed lattice the shift makes the particle distribution more uniform (smaller spread of
+// the kernel sum), moves no wall particle and keeps a uniform velocity field unchanged.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sph/shifting.hpp"
+#include "support/lattice.hpp"
+
+using namespace isph;
+using isph::test::PeriodicLattice;
+
+namespace {
+double kernel_sum_spread(const ParticleStore& s, const DomainBox& box, double h) {
+  ScaledKernel<QuinticSpline> k{h};
+  CellList cells(box, k.radius());
+  cells.bin(s.x, s.y);
+  NeighbourList list;
+  build_neighbour_list(cells, box, s.x, s.y, k.radius(), list);
+  double lo = 1e300, hi = -1e300;
+  const double V = 1.0 / s.size();
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    double sum = V * k.W(0);
+    for (auto j = list.offset[a]; j < list.offset[a + 1]; ++j) sum += V * k.W(std::sqrt(list.r2[j]));
+    lo = std::min(lo, sum);
+    hi = std::max(hi, sum);
+  }
+  return hi - lo;
+}
+}  // namespace
+
+TEST(Shifting, PerfectLatticeIsNotShifted) {
+  PeriodicLattice L(30, 1.3);
+  const auto x0 = L.particles.x, y0 = L.particles.y;
+  auto shifting = make_shifting("xu2009", 0.04);
+  shifting->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
+  for (std::size_t a = 0; a < L.size(); ++a) {
+    EXPECT_NEAR(L.particles.x[a], x0[a], 1e-12);
+    EXPECT_NEAR(L.particles.y[a], y0[a], 1e-12);
+  }
+}
+
+TEST(Shifting, MakesAPerturbedDistributionMoreUniform) {
+  PeriodicLattice L(30, 1.3);
+  auto& s = L.particles;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-0.2 * L.dr, 0.2 * L.dr);
+  for (std::size_t a = 0; a < L.size(); ++a) {
+    s.x[a] = L.box.wrap_x(s.x[a] + d(rng));
+    s.y[a] = L.box.wrap_y(s.y[a] + d(rng));
+    s.u[a] = 1.0;  // uniform flow: the Taylor correction must leave it unchanged
+  }
+  const double before = kernel_sum_spread(s, L.box, L.h);
+  auto shifting = make_shifting("xu2009", 0.04);
+  for (int pass = 0; pass < 20; ++pass) {
+    ScaledKernel<QuinticSpline> k{L.h};
+    CellList cells(L.box, k.radius());
+    cells.bin(s.x, s.y);
+    build_neighbour_list(cells, L.box, s.x, s.y, k.radius(), L.list);
+    fill_kernel_gradients(k, L.list);
+    shifting->shift(L.list, L.box, 1.0, 0.1 * L.h, L.dr * L.dr, s);
+    for (std::size_t a = 0; a < L.size(); ++a) s.y[a] = L.box.wrap_y(s.y[a]);
+  }
+  const double after = kernel_sum_spread(s, L.box, L.h);
+  EXPECT_LT(after, 0.5 * before) << before << " -> " << after;
+  for (std::size_t a = 0; a < L.size(); ++a) EXPECT_NEAR(s.u[a], 1.0, 1e-12);
+}
+
+TEST(Shifting, NoneLeavesParticlesAlone) {
+  PeriodicLattice L(20, 1.3);
+  L.particles.x[5] += 0.3 * L.dr;
+  const auto x0 = L.particles.x;
+  make_shifting("none", 0.04)->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
+  EXPECT_EQ(L.particles.x, x0);
+}
