@@ -1,8 +1,8 @@
 // Particle shifting: after the move, nudge fluid particles away from crowded neighbourhoods so
 // the distribution stays near-uniform. Pure projection ISPH (the paper's scheme) only keeps the
 // velocity divergence-free, not the particle spacing: at a stagnation point the incoming column
-// of particles compresses (measured: to 0.4 dr at the front of the cylinder by t = 1) and is
-// pushed through the wall. Xu, Stansby & Laurence (2009), J. Comput. Phys. 228, Eq. (23):
+// of particles compresses (to well under dr in front of the cylinder by t = 1) and is pushed
+// through the wall (run/scheme_variants shows the resulting blow-ups). Xu, Stansby & Laurence (2009), J. Comput. Phys. 228, Eq. (23):
 //   dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,  alpha = max|u| dt,  rbar_a the mean
 //   neighbour distance, n_ab = r_ab / r_ab,
 // then u_a += (dr_a . grad) u_a (their Eq. 24, first-order Taylor correction).

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 
 #include "sph/operators.hpp"
@@ -102,7 +103,9 @@ TEST(Operators, PpeLaplacianConvergesAtSecondOrder) {
       observed_order([](const PeriodicLattice& L) { return laplacian_error(L, 1e-10); }, &e_fine);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.02);
-  EXPECT_LT(laplacian_error(PeriodicLattice(160, 1.3), 0.01), 0.012);
+  const double biased = laplacian_error(PeriodicLattice(160, 1.3), 0.01);
+  std::printf("Eq. 13 with eta^2 = 0.01 h^2, h = 1.3 dr, n = 160: relative error %.4f\n", biased);
+  EXPECT_LT(biased, 0.012);
 }
 
 namespace {
@@ -124,15 +127,19 @@ double viscous_error(const PeriodicLattice& L, const std::string& form, double e
 }  // namespace
 
 // Monaghan's form rests on fourth moments of the kernel over the neighbours, which a square
-// lattice at h = 1.3 dr does not make isotropic: measured, its error levels off at 5 % as dr
-// shrinks. With h = 2 dr the lattice error is small and the smoothing error converges.
+// lattice at h = 1.3 dr does not make isotropic: its error does not shrink with dr (printed:
+// 4.4 % at n = 40, 4.9 % at n = 80). With h = 2 dr the lattice error is small and the smoothing error converges.
 TEST(Operators, MonaghanViscousTermConverges) {
   double e_fine = 0;
   const double order = observed_order(
       [](const PeriodicLattice& L) { return viscous_error(L, "monaghan"); }, &e_fine, 40, 2.0);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.005);
-  EXPECT_LT(viscous_error(PeriodicLattice(80, 1.3), "monaghan"), 0.06);
+  const double e40 = viscous_error(PeriodicLattice(40, 1.3), "monaghan");
+  const double e80 = viscous_error(PeriodicLattice(80, 1.3), "monaghan");
+  std::printf("Monaghan viscous term at h = 1.3 dr: relative error %.4f (n = 40), %.4f (n = 80)\n",
+              e40, e80);
+  EXPECT_LT(e80, 0.06);
 }
 
 // Morris' form is the Laplacian of Eq. 13 applied to each velocity component.
