@@ -49,6 +49,14 @@ int main(int argc, char** argv) {
     std::cerr << "isph: error: " << e.what() << "\n";
     return 2;
   }
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1) {
+    // Each rank would integrate the whole channel and hand hypre overlapping rows.
+    std::cerr << "isph: error: " << ranks << " MPI ranks: the domain decomposition across ranks "
+              << "is not built yet (issue 4); run one rank with OpenMP threads\n";
+    return 2;
+  }
   try {
     std::cout << "isph " << isph::code_version << ", " << omp_get_max_threads()
               << " OpenMP thread(s), case " << args[0] << std::endl;

@@ -65,6 +65,10 @@ struct PpeParams {
   int amg_coarsen_type;
   int amg_interp_type;
   int amg_pmax;
+  int amg_aggressive_levels;  // levels of aggressive coarsening
+  int amg_relax_type;         // -1: hypre's default smoother
+  int amg_reuse_steps;        // most steps one AMG hierarchy serves (1: rebuild every step)
+  double amg_rebuild_factor;  // rebuild when iterations exceed this times the post-rebuild count
 };
 
 struct OutputParams {

@@ -28,17 +28,23 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              PressureSystem& sys) {
+                              bool renumber, PressureSystem& sys) {
   const std::size_t n = s.size();
-  sys.unknown_of.assign(n, -1);
-  sys.row_particle.clear();
-  sys.reference_row = -1;
-  for (std::size_t a = 0; a < n; ++a) {
-    if (s.kind[a] == Kind::dummy) continue;
-    if (s.id[a] == reference_id) sys.reference_row = static_cast<std::int32_t>(sys.row_particle.size());
-    sys.unknown_of[a] = static_cast<std::int32_t>(sys.row_particle.size());
-    sys.row_particle.push_back(static_cast<std::int32_t>(a));
+  if (renumber || sys.row_of_id.size() != n) {
+    sys.row_of_id.assign(n, -1);
+    std::int32_t rows = 0;
+    for (std::size_t a = 0; a < n; ++a)
+      if (s.kind[a] != Kind::dummy) sys.row_of_id[s.id[a]] = rows++;
+    sys.row_particle.resize(rows);
   }
+  sys.unknown_of.assign(n, -1);
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::int32_t row = sys.row_of_id[s.id[a]];
+    if (row < 0) continue;
+    sys.unknown_of[a] = row;
+    sys.row_particle[row] = static_cast<std::int32_t>(a);
+  }
+  sys.reference_row = sys.row_of_id.at(reference_id);
   if (sys.reference_row < 0) throw std::logic_error("pressure reference particle not found");
   const std::size_t rows = sys.rows();
   // Room for the diagonal plus one entry per neighbour; rows are compacted afterwards.
@@ -106,10 +112,61 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   }
 }
 
-PressureSolver::PressureSolver(MPI_Comm comm, const PpeParams& params)
-    : comm_(comm), params_(params) {}
+namespace {
+// The preconditioner "set-up" BiCGSTAB calls on every solve: the hierarchy is built explicitly
+// in build_hierarchy() and otherwise kept.
+HYPRE_Int keep_hierarchy(HYPRE_Solver, HYPRE_ParCSRMatrix, HYPRE_ParVector, HYPRE_ParVector) {
+  return 0;
+}
+}  // namespace
 
-PressureSolver::~PressureSolver() = default;
+struct PressureSolver::Hypre {
+  HYPRE_IJMatrix hierarchy_matrix = nullptr;  // the matrix the hierarchy was built from
+  HYPRE_Solver amg = nullptr, krylov = nullptr;
+};
+
+PressureSolver::PressureSolver(MPI_Comm comm, const PpeParams& params)
+    : comm_(comm), params_(params), hypre_(std::make_unique<Hypre>()) {}
+
+PressureSolver::~PressureSolver() { release_hierarchy(); }
+
+void PressureSolver::release_hierarchy() {
+  if (hypre_->krylov) HYPRE_ParCSRBiCGSTABDestroy(hypre_->krylov);
+  if (hypre_->amg) HYPRE_BoomerAMGDestroy(hypre_->amg);
+  if (hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(hypre_->hierarchy_matrix);
+  *hypre_ = Hypre{};
+  hierarchy_unknowns_ = 0;
+}
+
+void PressureSolver::invalidate() {
+  release_hierarchy();
+  uniform_response_.clear();
+}
+
+bool PressureSolver::rebuild_due(std::size_t unknowns) const {
+  if (!hypre_->amg || hierarchy_unknowns_ != unknowns) return true;
+  if (steps_since_rebuild_ >= std::max(params_.amg_reuse_steps, 1)) return true;
+  return last_iterations_ > params_.amg_rebuild_factor * std::max(iterations_after_rebuild_, 1);
+}
+
+void PressureSolver::build_hierarchy() {
+  HYPRE_Solver& amg = hypre_->amg;
+  HYPRE_BoomerAMGCreate(&amg);
+  HYPRE_BoomerAMGSetCoarsenType(amg, params_.amg_coarsen_type);
+  HYPRE_BoomerAMGSetInterpType(amg, params_.amg_interp_type);
+  HYPRE_BoomerAMGSetPMaxElmts(amg, params_.amg_pmax);
+  HYPRE_BoomerAMGSetStrongThreshold(amg, params_.amg_strong_threshold);
+  HYPRE_BoomerAMGSetAggNumLevels(amg, params_.amg_aggressive_levels);
+  if (params_.amg_relax_type >= 0) HYPRE_BoomerAMGSetRelaxType(amg, params_.amg_relax_type);
+  HYPRE_BoomerAMGSetMaxIter(amg, 1);  // one V-cycle per preconditioner application
+  HYPRE_BoomerAMGSetTol(amg, 0.0);
+  HYPRE_BoomerAMGSetPrintLevel(amg, 0);
+  HYPRE_ParCSRBiCGSTABCreate(comm_, &hypre_->krylov);
+  HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance);
+  HYPRE_ParCSRBiCGSTABSetMaxIter(hypre_->krylov, params_.max_iterations);
+  HYPRE_ParCSRBiCGSTABSetLogging(hypre_->krylov, 1);
+  HYPRE_ParCSRBiCGSTABSetPrecond(hypre_->krylov, HYPRE_BoomerAMGSolve, keep_hierarchy, amg);
+}
 
 SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>& pressure) {
   SolveStats stats;
@@ -146,73 +203,116 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_ParVector par_b, par_x;
   HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&par_b));
   HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&par_x));
-  double t1 = omp_get_wtime();
-  stats.transfer_seconds = t1 - t0;
+  stats.transfer_seconds = omp_get_wtime() - t0;
 
-  HYPRE_Solver amg, krylov;
-  HYPRE_BoomerAMGCreate(&amg);
-  HYPRE_BoomerAMGSetCoarsenType(amg, params_.amg_coarsen_type);
-  HYPRE_BoomerAMGSetInterpType(amg, params_.amg_interp_type);
-  HYPRE_BoomerAMGSetPMaxElmts(amg, params_.amg_pmax);
-  HYPRE_BoomerAMGSetStrongThreshold(amg, params_.amg_strong_threshold);
-  HYPRE_BoomerAMGSetMaxIter(amg, 1);  // one V-cycle per preconditioner application
-  HYPRE_BoomerAMGSetTol(amg, 0.0);
-  HYPRE_BoomerAMGSetPrintLevel(amg, 0);
-
-  HYPRE_ParCSRBiCGSTABCreate(comm_, &krylov);
-  HYPRE_ParCSRBiCGSTABSetTol(krylov, params_.tolerance);
-  HYPRE_ParCSRBiCGSTABSetMaxIter(krylov, params_.max_iterations);
-  HYPRE_ParCSRBiCGSTABSetLogging(krylov, 1);
-  HYPRE_ParCSRBiCGSTABSetPrecond(krylov, HYPRE_BoomerAMGSolve, HYPRE_BoomerAMGSetup, amg);
-  HYPRE_ParCSRBiCGSTABSetup(krylov, parcsr_A, par_b, par_x);  // builds the AMG hierarchy
-  double t2 = omp_get_wtime();
-  stats.setup_seconds = t2 - t1;
+  const std::vector<double> guess = pressure;
   auto run_solve = [&] {
-    HYPRE_ParCSRBiCGSTABSolve(krylov, parcsr_A, par_b, par_x);
+    HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, parcsr_A, par_b, par_x);
     HYPRE_Int iterations = 0;
-    HYPRE_ParCSRBiCGSTABGetNumIterations(krylov, &iterations);
+    HYPRE_ParCSRBiCGSTABGetNumIterations(hypre_->krylov, &iterations);
     HYPRE_Real residual = 0;
-    HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(krylov, &residual);
+    HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(hypre_->krylov, &residual);
     HYPRE_ClearAllErrors();
     stats.iterations += iterations;
     stats.relative_residual = std::max(stats.relative_residual, static_cast<double>(residual));
   };
-  run_solve();
+  // Builds a hierarchy for A when due; returns whether the first solve converged.
+  auto first_solve = [&](bool rebuild) {
+    const double t1 = omp_get_wtime();
+    if (rebuild) {
+      release_hierarchy();
+      build_hierarchy();
+      HYPRE_BoomerAMGSetup(hypre_->amg, parcsr_A, par_b, par_x);
+      hypre_->hierarchy_matrix = A;
+      hierarchy_unknowns_ = sys.rows();
+      steps_since_rebuild_ = 0;
+      uniform_response_.clear();
+      stats.rebuilt = true;
+    }
+    HYPRE_ParCSRBiCGSTABSetup(hypre_->krylov, parcsr_A, par_b, par_x);  // Krylov work space
+    const double t2 = omp_get_wtime();
+    stats.setup_seconds += t2 - t1;
+    stats.iterations = 0;
+    stats.relative_residual = 0;
+    run_solve();
+    stats.solve_seconds += omp_get_wtime() - t2;
+    return std::isfinite(stats.relative_residual) && stats.relative_residual <= params_.tolerance;
+  };
+  if (!first_solve(rebuild_due(sys.rows())) && !stats.rebuilt) {
+    // A stale hierarchy may be the reason: start again from the same guess with a fresh one.
+    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), guess.data());
+    first_solve(true);
+  }
+  stats.first_solve_iterations = stats.iterations;
   HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
 
   // Compatibility. The rows sum to zero, but the matrix is not symmetric, so the source is
   // compatible only up to an unknown left null vector; pinning p_ref alone would leave that
   // mismatch as a point source at the reference particle, whose pressure spreads along the
-  // channel in proportion to its length. Solve once more with a uniform unit source (same
+  // channel in proportion to its length. Solve once more with a uniform unit source g (same
   // hierarchy), and add the multiple alpha of it that satisfies the reference row's own
   // equation: then every row holds with the mismatch spread as a uniform source alpha.
-  // Cold start (zero guess): a warm start would carry solver state between steps that the
-  // restart file does not hold, and a restarted run must match an uninterrupted one.
-  uniform_response_.assign(rows, 0.0);
+  // The residual of p + alpha g is at most r_p |b| + |alpha| r_g |1|, so g needs only the
+  // relative residual (tol - r_p) |b| / (|alpha| |1|); with alpha small and g warm-started from the
+  // last step that is often met with no iteration at all. alpha is not known before g, so the
+  // last step's |alpha| sets the target and the solve is continued if the bound fails.
+  // g and the last alpha are reset with the hierarchy, and writing a restart resets both
+  // (invalidate), so a restarted run repeats the same solves.
+  const double t3 = omp_get_wtime();
+  const double first_residual = stats.relative_residual;
+  if (uniform_response_.size() != pressure.size()) {
+    uniform_response_.assign(rows, 0.0);
+    last_alpha_ = 0;
+  }
   std::vector<double> ones(rows, 1.0);
   ones[sys.reference_row] = 0.0;
+  double rhs_norm = 0;
+  for (double v : sys.rhs) rhs_norm += v * v;
+  rhs_norm = std::sqrt(rhs_norm);
+  const double ones_norm = std::sqrt(static_cast<double>(rows - 1));
   HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
-  HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
-  run_solve();
-  HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
-  double row_of_p = 0, row_of_response = 0;
-  for (const auto& [column, coefficient] : sys.reference_equation) {
-    row_of_p += coefficient * pressure[column];
-    row_of_response += coefficient * uniform_response_[column];
-  }
-  const double alpha = (sys.reference_rhs - row_of_p) / (row_of_response - 1.0);
+  double alpha = 0, response_residual = 0;
+  auto uniform_solve = [&](double alpha_scale) {
+    // What is left of the tolerance after the first solve, with a margin for a changing alpha.
+    const double budget = std::max(params_.tolerance - first_residual, 1e-3 * params_.tolerance);
+    const double target =
+        alpha_scale > 0 ? std::clamp(0.5 * budget * rhs_norm / (alpha_scale * ones_norm),
+                                     1e-3 * params_.tolerance, 1e-2)
+                        : params_.tolerance;
+    HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, target);
+    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+    stats.relative_residual = 0;
+    run_solve();
+    response_residual = stats.relative_residual;
+    HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+    double row_of_p = 0, row_of_response = 0;
+    for (const auto& [column, coefficient] : sys.reference_equation) {
+      row_of_p += coefficient * pressure[column];
+      row_of_response += coefficient * uniform_response_[column];
+    }
+    alpha = (sys.reference_rhs - row_of_p) / (row_of_response - 1.0);
+  };
+  auto combined_residual = [&] {
+    return first_residual + std::fabs(alpha) * response_residual * ones_norm / std::max(rhs_norm, 1e-300);
+  };
+  uniform_solve(std::fabs(last_alpha_));
+  if (!(combined_residual() <= params_.tolerance)) uniform_solve(std::fabs(alpha));
+  HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance);
   for (std::size_t r = 0; r < pressure.size(); ++r) pressure[r] += alpha * uniform_response_[r];
-  stats.uniform_source = alpha;
-  double t3 = omp_get_wtime();
-  stats.solve_seconds = t3 - t2;
-  stats.converged = std::isfinite(stats.relative_residual) && stats.relative_residual <= params_.tolerance &&
-                    std::isfinite(alpha);
-  HYPRE_ParCSRBiCGSTABDestroy(krylov);
-  HYPRE_BoomerAMGDestroy(amg);
+  stats.uniform_source = last_alpha_ = alpha;
+  stats.relative_residual = combined_residual();
+  const double t4 = omp_get_wtime();
+  stats.solve_seconds += t4 - t3;
+  stats.converged = std::isfinite(stats.relative_residual) &&
+                    stats.relative_residual <= params_.tolerance && std::isfinite(alpha);
+  if (stats.rebuilt) iterations_after_rebuild_ = stats.first_solve_iterations;
+  last_iterations_ = stats.first_solve_iterations;
+  ++steps_since_rebuild_;
   HYPRE_IJVectorDestroy(b);
   HYPRE_IJVectorDestroy(x);
-  HYPRE_IJMatrixDestroy(A);
-  stats.transfer_seconds += omp_get_wtime() - t3;
+  if (A != hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(A);
+  if (!stats.converged) invalidate();
+  stats.transfer_seconds += omp_get_wtime() - t4;
   return stats;
 }
 

@@ -11,6 +11,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,9 @@ public:
 
 /// The assembled system in compressed rows (row r is particle row_particle[r]).
 struct PressureSystem {
+  // Row numbering by particle id, fixed between renumberings so that a reused AMG hierarchy
+  // (built for one numbering) stays valid when the particle store is re-sorted in between.
+  std::vector<std::int32_t> row_of_id;      // particle id -> unknown (-1: dummy)
   std::vector<std::int32_t> row_particle;   // unknown -> particle index
   std::vector<std::int32_t> unknown_of;     // particle index -> unknown (-1: dummy)
   std::vector<std::int32_t> row_size;       // nonzeros in each row
@@ -46,35 +50,63 @@ struct PressureSystem {
 
 /// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
 /// b has p_b = p_owner(b) + dummy_offset[b] (boundary/walls.hpp), the offsets moving to the
-/// right-hand side; the reference particle's row is p = 0.
+/// right-hand side; the reference particle's row is p = 0. With `renumber` the rows follow the
+/// present storage order (cell order after a sort); otherwise the last numbering is kept.
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              PressureSystem& system);
+                              bool renumber, PressureSystem& system);
 
 struct SolveStats {
-  int iterations = 0;
-  double relative_residual = 0;
+  int iterations = 0;          // both solves together
+  int first_solve_iterations = 0;
+  bool rebuilt = false;        // a new AMG hierarchy was built for this solve
+  double relative_residual = 0;  // bound on |A p - b| / |b| of the returned pressure
   bool converged = false;
   double uniform_source = 0;  // the incompatible part of the source, spread uniformly
   double setup_seconds = 0, solve_seconds = 0, transfer_seconds = 0;
 };
 
+/// BiCGSTAB + BoomerAMG with the AMG hierarchy kept across steps. The particles move a
+/// fraction of dr per step, so the operator changes slowly: a hierarchy built for an earlier
+/// step's matrix still preconditions the present one (the Krylov method and the finest-level
+/// smoother always use the present matrix, so only the iteration count depends on the reuse).
+/// It is rebuilt every ppe.amg_reuse_steps steps, when the last solve needed more than
+/// ppe.amg_rebuild_factor times the iterations of the solve right after the last rebuild, when
+/// the number of unknowns changes, after invalidate(), and once more before giving up on a
+/// solve that did not converge with a reused hierarchy.
 class PressureSolver {
 public:
   PressureSolver(MPI_Comm comm, const PpeParams& params);
   ~PressureSolver();
   PressureSolver(const PressureSolver&) = delete;
   PressureSolver& operator=(const PressureSolver&) = delete;
+
+  /// Whether the next solve will build a new hierarchy (the caller renumbers rows then).
+  bool rebuild_due(std::size_t unknowns) const;
+  /// Drops the hierarchy and the cached uniform response: the next solve starts as a fresh
+  /// solver does. Called when a restart file is written, so that a run continued from it
+  /// matches the uninterrupted run bit for bit.
+  void invalidate();
   /// Solves the system; `pressure` (one entry per unknown) is the initial guess on entry
   /// (warm start from the last step) and the solution on exit.
   SolveStats solve(const PressureSystem& system, std::vector<double>& pressure);
 
 private:
+  struct Hypre;  // hypre objects (matrices, vectors, solvers) kept between steps
+  void build_hierarchy();
+  void release_hierarchy();
+
   MPI_Comm comm_;
   PpeParams params_;
-  std::vector<double> uniform_response_;  // response to a uniform unit source
+  std::unique_ptr<Hypre> hypre_;
+  std::size_t hierarchy_unknowns_ = 0;
+  int steps_since_rebuild_ = 0;
+  int iterations_after_rebuild_ = 0;
+  int last_iterations_ = 0;
+  std::vector<double> uniform_response_;  // response to a uniform unit source (warm start)
+  double last_alpha_ = 0;                 // the last step's uniform source (0: none yet)
 };
 
 }  // namespace isph

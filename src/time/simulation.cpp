@@ -92,6 +92,11 @@ void Simulation::restore(const RestartState& st) {
   steady_.restore(st.steady_history);
 }
 
+RestartState Simulation::checkpoint() {
+  pressure_solver_.invalidate();
+  return restart_state();
+}
+
 RestartState Simulation::restart_state() const {
   RestartState st;
   st.particles = particles_;
@@ -209,8 +214,12 @@ void Simulation::assemble_pressure() {
   ScopedStage timer(times_, Stage::ppe_assembly);
   velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_);
   wall_pressure_->offsets(particles_, body_force_, density_, dummy_offset_);
+  // Rows follow the storage (cell) order whenever a new AMG hierarchy is due, and keep that
+  // numbering while the hierarchy is reused.
+  const std::size_t unknowns = particles_.size() - particles_.count(Kind::dummy);
   assemble_pressure_system(neighbours_, particles_, divergence_, dummy_offset_, dt_, volume_,
-                           density_, eta2_, channel_.pressure_reference_id, pressure_system_);
+                           density_, eta2_, channel_.pressure_reference_id,
+                           pressure_solver_.rebuild_due(unknowns), pressure_system_);
 }
 
 void Simulation::solve_pressure() {
@@ -365,7 +374,7 @@ int Simulation::run() {
     if (params_.output.restart_interval > 0 && time_ >= next_restart_time_) {
       ScopedStage timer(times_, Stage::io);
       next_restart_time_ += params_.output.restart_interval;
-      out.restart(restart_state());
+      out.restart(checkpoint());
     }
     if (omp_get_wtime() >= next_progress) {
       next_progress += params_.output.progress_interval;
@@ -383,7 +392,7 @@ int Simulation::run() {
 
   {
     ScopedStage timer(times_, Stage::io);
-    out.restart(restart_state());
+    out.restart(checkpoint());
   }
   const double elapsed = omp_get_wtime() - start;
   const SteadySample mean = steady_.latest_window_mean();

@@ -59,7 +59,12 @@ public:
   const StageTimes& stage_times() const { return times_; }
   /// Force on the body with the pressure level measured from its mean edge pressure.
   WallForce level_free_body_force() const;
+  /// The state as it stands (restart_last_good.h5 after a blow-up).
   RestartState restart_state() const;
+  /// The state to write as a restart file. It also drops what the pressure solver carries
+  /// between steps (AMG hierarchy, warm starts of the compatibility solve), so that the run
+  /// goes on exactly as a run started from this file will.
+  RestartState checkpoint();
 
 private:
   // Stages of the step, in order.

@@ -10,17 +10,23 @@
 using namespace isph;
 
 TEST(Restart, ContinuedRunMatchesUninterruptedRun) {
-  // The shipped circle case, shortened; shifting and noise included.
+  // The shipped circle case, shortened; shifting and noise included, the AMG hierarchy reused
+  // across steps (and across the re-sorts every 7 steps).
   const std::string input = ISPH_SOURCE_DIR "/input/circle_re20.nml";
-  const std::vector<std::string> base = {"geometry.downstream_length=5", "time.sort_interval=7"};
+  const std::vector<std::string> base = {"geometry.downstream_length=5", "time.sort_interval=7",
+                                         "ppe.amg_reuse_steps=10"};
   const Parameters p = load_parameters(input, base);
+  // The uninterrupted run writes a restart at step 17 as run() would (and discards it).
   Simulation straight(p, MPI_COMM_WORLD);
-  for (int i = 0; i < 40; ++i) ASSERT_FALSE(straight.step().has_value());
+  for (int i = 0; i < 40; ++i) {
+    if (i == 17) straight.checkpoint();
+    ASSERT_FALSE(straight.step().has_value());
+  }
 
   Simulation first(p, MPI_COMM_WORLD);
   for (int i = 0; i < 17; ++i) ASSERT_FALSE(first.step().has_value());
   const std::string path = "/tmp/isph_test_restart.h5";
-  write_restart(path, first.restart_state());
+  write_restart(path, first.checkpoint());
   auto with_restart = base;
   with_restart.push_back("restart.file=" + path);
   Simulation second(load_parameters(input, with_restart), MPI_COMM_WORLD);

@@ -28,6 +28,10 @@ struct PeriodicLattice {
       for (int i = 0; i < n; ++i)
         particles.push_back((i + 0.5) * dr, (j + 0.5) * dr, Kind::fluid, Wall::none, -1, 0, 0);
     particles.refresh_owner_indices();
+    rebuild_neighbours(kernel);
+  }
+  /// After the particles were moved or re-ordered.
+  void rebuild_neighbours(const std::string& kernel = "quintic") {
     with_kernel(kernel, h, [&](auto k) {
       CellList cells(box, k.radius());
       cells.bin(particles.x, particles.y);

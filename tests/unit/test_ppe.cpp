@@ -24,8 +24,10 @@ double manufactured_error(int n, int* iterations) {
     divergence[i] = -2 * k * k * std::sin(k * s.x[i]) * std::sin(k * s.y[i]);
   PressureSystem sys;
   assemble_pressure_system(L.list, s, divergence, offsets, dt, L.dr * L.dr, 1.0, 1e-10 * L.h * L.h,
-                           reference, sys);
-  PpeParams prm{1e-10, 500, 0.25, 10, 6, 4};
+                           reference, true, sys);
+  PpeParams prm = default_parameters().ppe;
+  prm.tolerance = 1e-10;
+  prm.max_iterations = 500;
   PressureSolver solver(MPI_COMM_WORLD, prm);
   std::vector<double> p(sys.rows(), 0.0);
   const SolveStats stats = solver.solve(sys, p);
@@ -54,4 +56,60 @@ TEST(PressureSolve, ManufacturedPeriodicProblemConverges) {
   EXPECT_LT(fine, 0.02);
   EXPECT_GT(std::log2(coarse / fine), 1.7) << coarse << " " << fine;
   EXPECT_LT(it_fine, 60);  // AMG-preconditioned: iterations stay low as the grid refines
+}
+
+// A hierarchy built for one particle arrangement preconditions the next one (particles moved by
+// a fraction of dr and the store re-ordered, rows kept by particle id): no rebuild, and the same
+// solution as a fresh solver gives, to the solver tolerance.
+TEST(PressureSolve, ReusedHierarchySolvesAMovedArrangement) {
+  PeriodicLattice L(40, 1.3);
+  const double k = 2 * M_PI;
+  auto source = [&](const ParticleStore& s) {
+    std::vector<double> d(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) d[i] = -2 * k * k * std::sin(k * s.x[i]) * std::sin(k * s.y[i]);
+    return d;
+  };
+  PpeParams prm = default_parameters().ppe;
+  prm.tolerance = 1e-10;
+  prm.amg_reuse_steps = 10;
+  prm.amg_rebuild_factor = 100;  // only the step count may force a rebuild here
+  PressureSolver reused(MPI_COMM_WORLD, prm);
+  const std::vector<double> no_offsets(L.size(), 0.0);
+  const double eta2 = 1e-10 * L.h * L.h, volume = L.dr * L.dr;
+  PressureSystem sys;
+  EXPECT_TRUE(reused.rebuild_due(L.size()));
+  assemble_pressure_system(L.list, L.particles, source(L.particles), no_offsets, 1.0, volume, 1.0,
+                           eta2, 0, true, sys);
+  std::vector<double> p(sys.rows(), 0.0);
+  const SolveStats first = reused.solve(sys, p);
+  ASSERT_TRUE(first.converged);
+  EXPECT_TRUE(first.rebuilt);
+
+  // Move every particle by up to 0.05 dr and reverse the store.
+  ParticleStore& s = L.particles;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.x[i] += 0.05 * L.dr * std::sin(12.9898 * i);
+    s.y[i] += 0.05 * L.dr * std::cos(78.233 * i);
+  }
+  std::vector<std::int32_t> reversed(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) reversed[i] = static_cast<std::int32_t>(s.size() - 1 - i);
+  s.reorder(reversed);
+  L.rebuild_neighbours();
+  EXPECT_FALSE(reused.rebuild_due(L.size()));
+  assemble_pressure_system(L.list, s, source(s), no_offsets, 1.0, volume, 1.0, eta2, 0, false, sys);
+  EXPECT_EQ(sys.row_particle[0], static_cast<std::int32_t>(s.size() - 1));  // id 0 keeps row 0
+  const SolveStats second = reused.solve(sys, p);
+  ASSERT_TRUE(second.converged);
+  EXPECT_FALSE(second.rebuilt);
+  EXPECT_LT(second.first_solve_iterations, 3 * first.first_solve_iterations + 5);
+
+  PressureSolver fresh(MPI_COMM_WORLD, prm);
+  std::vector<double> q(sys.rows(), 0.0);
+  ASSERT_TRUE(fresh.solve(sys, q).converged);
+  double worst = 0, scale = 0;
+  for (std::size_t r = 0; r < sys.rows(); ++r) {
+    worst = std::max(worst, std::fabs(p[r] - q[r]));
+    scale = std::max(scale, std::fabs(q[r]));
+  }
+  EXPECT_LT(worst, 1e-6 * scale);
 }
