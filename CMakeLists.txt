@@ -54,6 +54,7 @@ add_library(isph_core STATIC
   src/diagnostics/health.cpp
   src/io/atomic_file.cpp
   src/io/hdf5_io.cpp
+  src/diagnostics/field_sampler.cpp
   src/io/output.cpp
   src/time/simulation.cpp
 )

@@ -7,6 +7,7 @@ add_executable(isph_tests
   unit/test_operators.cpp
   unit/test_geometry.cpp
   unit/test_ppe.cpp
+  unit/test_sampler.cpp
   unit/test_shifting.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp

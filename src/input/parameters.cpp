@@ -274,6 +274,25 @@ const std::vector<KeySpec>& key_table() {
                0.5, 0, 4, false, "dr",
                "blow-up when a fluid particle is deeper than this inside a plate or the body "
                "(the edge layer sits on the surface; 0.5 dr is halfway to the first dummy layer)"),
+      real_key("sampling", "interval", &P::sampling, &SamplingParams::interval, 0.0, 0, inf, false,
+               "time", "time between samples of the time-averaged grid fields (0: none)"),
+      real_key("sampling", "t_start", &P::sampling, &SamplingParams::t_start, 0.0, 0, inf, false,
+               "time", "first sample of the averages (after the start-up transient)"),
+      real_key("sampling", "average_window", &P::sampling, &SamplingParams::average_window, 0.0,
+               0, inf, false, "time",
+               "average over the last this many time units, to within a tenth of it (0: "
+               "everything since t_start)"),
+      real_key("sampling", "spacing", &P::sampling, &SamplingParams::spacing, 0.0, 0, inf, false,
+               "length", "grid spacing of the averaged fields (0: dr); nodes at whole multiples "
+               "of it, so the centreline y = 0 and the body centre x = 0 are nodes"),
+      real_key("sampling", "x_min", &P::sampling, &SamplingParams::x_min, -2.0, -inf, inf, false,
+               "length", "grid start along the channel (body centre at 0; clipped to the domain)"),
+      real_key("sampling", "x_max", &P::sampling, &SamplingParams::x_max, 10.0, -inf, inf, false,
+               "length", "grid end along the channel (clipped to the domain)"),
+      string_key("sampling", "interpolation", &P::sampling, &SamplingParams::interpolation, "mls",
+                 {"mls", "shepard"},
+                 "particle-to-grid interpolation: 'mls' (Shepard weights with a linear "
+                 "correction, exact for linear fields) or 'shepard' (exact for constants)"),
       string_key("restart", "file", &P::restart, &RestartParams::file, "", {},
                  "continue from this restart.h5 ('' = fresh start)"),
   };
@@ -341,6 +360,8 @@ void check_consistency(const Parameters& p, const std::map<std::string, Origin>&
       broken("geometry.upstream_length",
              "the body must lie inside the periodic domain with a kernel support to spare");
   }
+  if (p.sampling.interval > 0 && p.sampling.x_max <= p.sampling.x_min)
+    broken("sampling.x_max", "must exceed sampling.x_min");
   if (!p.restart.file.empty() && !std::filesystem::is_regular_file(p.restart.file))
     broken("restart.file", "no such file: '" + p.restart.file + "'");
 }

@@ -85,6 +85,15 @@ struct StabilityParams {
   double penetration_depth;  // blow-up when a fluid particle is this deep (in dr) inside a wall
 };
 
+struct SamplingParams {
+  double interval;        // time between samples of the averaged fields (0: no sampling)
+  double t_start;         // first sample time
+  double average_window;  // average over the last this many time units (0: since t_start)
+  double spacing;         // grid spacing in D (0: dr)
+  double x_min, x_max;    // grid extent along the channel, body centre at x = 0 [length]
+  std::string interpolation;  // 'mls' (linear-exact) or 'shepard'
+};
+
 struct RestartParams {
   std::string file;  // continue from this restart state ('' = fresh start)
 };
@@ -98,6 +107,7 @@ struct Parameters {
   PpeParams ppe;
   OutputParams output;
   StabilityParams stability;
+  SamplingParams sampling;
   RestartParams restart;
   std::string input_path;    // the namelist this came from
 

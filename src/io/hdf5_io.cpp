@@ -28,6 +28,21 @@ template <>
 hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
 template <>
 hid_t memory_type<std::int8_t>() { return H5T_NATIVE_INT8; }
+template <>
+hid_t memory_type<std::int32_t>() { return H5T_NATIVE_INT32; }
+
+// A (rows x columns) dataset from row-major data.
+template <class T>
+void write_matrix(hid_t file, const std::string& name, const std::vector<T>& data,
+                  std::size_t rows, std::size_t columns) {
+  if (data.size() != rows * columns) throw std::logic_error("HDF5: " + name + " has the wrong size");
+  const hsize_t dims[2] = {static_cast<hsize_t>(rows), static_cast<hsize_t>(columns)};
+  Handle space{H5Screate_simple(2, dims, nullptr), H5Sclose};
+  Handle set{H5Dcreate2(file, name.c_str(), memory_type<T>(), space.id, H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT), H5Dclose};
+  if (set.id < 0 || H5Dwrite(set.id, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw std::runtime_error("HDF5: cannot write dataset " + name);
+}
 
 template <class T>
 void write_array(hid_t file, const std::string& name, const T* data, std::size_t n) {
@@ -123,6 +138,41 @@ void write_restart(const std::string& path, const RestartState& st) {
     write_array(file, "steady_cl", cl);
     write_array(file, "steady_bulk", bulk);
     write_array(file, "steady_body_force", force);
+    // Averaged-field blocks, concatenated (each block one row of nodes).
+    std::vector<double> t_first, t_last, su, sv, sp;
+    std::vector<std::int64_t> samples;
+    std::vector<std::int32_t> count;
+    for (const SampleBlock& b : st.sampling_blocks) {
+      t_first.push_back(b.t_first);
+      t_last.push_back(b.t_last);
+      samples.push_back(b.samples);
+      su.insert(su.end(), b.u.begin(), b.u.end());
+      sv.insert(sv.end(), b.v.begin(), b.v.end());
+      sp.insert(sp.end(), b.p.begin(), b.p.end());
+      count.insert(count.end(), b.count.begin(), b.count.end());
+    }
+    write_array(file, "sampling_t_first", t_first);
+    write_array(file, "sampling_t_last", t_last);
+    write_array(file, "sampling_samples", samples);
+    write_array(file, "sampling_u", su);
+    write_array(file, "sampling_v", sv);
+    write_array(file, "sampling_p", sp);
+    write_array(file, "sampling_count", count);
+  });
+}
+
+void write_averaged_fields(const std::string& path, const SamplingGrid& grid,
+                           const AveragedFields& f) {
+  create_and_fill(path, [&](hid_t file) {
+    write_array(file, "x", grid.x);
+    write_array(file, "y", grid.y);
+    write_matrix(file, "u", f.u, grid.y.size(), grid.x.size());
+    write_matrix(file, "v", f.v, grid.y.size(), grid.x.size());
+    write_matrix(file, "p", f.p, grid.y.size(), grid.x.size());
+    write_matrix(file, "count", f.count, grid.y.size(), grid.x.size());
+    write_scalar(file, "samples", f.samples);
+    write_scalar(file, "t_first", f.t_first);
+    write_scalar(file, "t_last", f.t_last);
   });
 }
 
@@ -179,6 +229,33 @@ RestartState read_restart(const std::string& path) {
   for (std::size_t i = 0; i < t.size() && i < cd.size() && i < cl.size() && i < bulk.size() &&
                           i < force.size(); ++i)
     st.steady_history.push_back({t[i], cd[i], cl[i], bulk[i], force[i]});
+  if (H5Lexists(file.id, "sampling_t_first", H5P_DEFAULT) > 0) {
+    const auto t_first = read_array<double>(file.id, "sampling_t_first", path);
+    const auto t_last = read_array<double>(file.id, "sampling_t_last", path);
+    const auto samples = read_array<std::int64_t>(file.id, "sampling_samples", path);
+    const auto su = read_array<double>(file.id, "sampling_u", path);
+    const auto sv = read_array<double>(file.id, "sampling_v", path);
+    const auto sp = read_array<double>(file.id, "sampling_p", path);
+    const auto count = read_array<std::int32_t>(file.id, "sampling_count", path);
+    const std::size_t blocks = t_first.size();
+    if (t_last.size() != blocks || samples.size() != blocks ||
+        (blocks > 0 && (su.size() % blocks != 0 || sv.size() != su.size() ||
+                        sp.size() != su.size() || count.size() != su.size())))
+      throw std::runtime_error(path + ": inconsistent averaged-field blocks");
+    const std::size_t nodes = blocks ? su.size() / blocks : 0;
+    for (std::size_t k = 0; k < blocks; ++k) {
+      SampleBlock b;
+      b.t_first = t_first[k];
+      b.t_last = t_last[k];
+      b.samples = samples[k];
+      const auto from = static_cast<std::ptrdiff_t>(k * nodes), to = from + static_cast<std::ptrdiff_t>(nodes);
+      b.u.assign(su.begin() + from, su.begin() + to);
+      b.v.assign(sv.begin() + from, sv.begin() + to);
+      b.p.assign(sp.begin() + from, sp.begin() + to);
+      b.count.assign(count.begin() + from, count.begin() + to);
+      st.sampling_blocks.push_back(std::move(b));
+    }
+  }
   return st;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "diagnostics/field_sampler.hpp"
 #include "diagnostics/steady_state.hpp"
 #include "particles/particle_store.hpp"
 
@@ -22,12 +23,18 @@ struct RestartState {
   std::int64_t snapshot_index = 0;
   double next_restart_time = 0;
   std::vector<SteadySample> steady_history;
+  std::vector<SampleBlock> sampling_blocks;  // sums of the time-averaged fields
 };
 
 /// Writes a snapshot file (atomically).
 void write_snapshot(const std::string& path, const ParticleStore& particles, double time);
 
 void write_restart(const std::string& path, const RestartState& state);
+
+/// Writes the time-averaged grid fields (atomically): x (nx), y (ny), u, v, p and count
+/// (ny x nx, row = y), samples, t_first, t_last.
+void write_averaged_fields(const std::string& path, const SamplingGrid& grid,
+                           const AveragedFields& fields);
 
 /// Reads a restart file; throws std::runtime_error naming the file if it is not one.
 RestartState read_restart(const std::string& path);

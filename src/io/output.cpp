@@ -85,6 +85,31 @@ void RunOutput::restart(const RestartState& state, const std::string& name) {
   write_restart(dir_ + "/" + name, state);
 }
 
+void RunOutput::averaged_fields(const SamplingGrid& grid, const AveragedFields& fields) {
+  write_averaged_fields(dir_ + "/fields_mean.h5", grid, fields);
+  // XDMF: a rectilinear grid (node coordinates x, y) with the averaged fields on its nodes.
+  const std::size_t nx = grid.x.size(), ny = grid.y.size();
+  std::ostringstream x;
+  auto item = [&](const std::string& field, std::size_t rows, std::size_t columns, const char* type) {
+    std::ostringstream d;
+    d << "<DataItem Dimensions=\"" << rows;
+    if (columns) d << " " << columns;
+    d << "\" NumberType=\"" << type << "\" Precision=\"" << (type[0] == 'F' ? 8 : 4)
+      << "\" Format=\"HDF\">fields_mean.h5:/" << field << "</DataItem>";
+    return d.str();
+  };
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"time_average\" GridType=\"Uniform\">\n"
+    << "   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"" << ny << " " << nx << "\"/>\n"
+    << "   <Geometry GeometryType=\"VXVY\">\n    " << item("x", nx, 0, "Float") << "\n    "
+    << item("y", ny, 0, "Float") << "\n   </Geometry>\n";
+  for (const char* name : {"u", "v", "p", "count"})
+    x << "   <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Node\">\n    "
+      << item(name, ny, nx, name[0] == 'c' ? "Int" : "Float") << "\n   </Attribute>\n";
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text_atomically(dir_ + "/fields_mean.xmf", x.str());
+}
+
 void RunOutput::finish(const std::string& status, const std::string& summary) {
   forces_.close();
   if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");

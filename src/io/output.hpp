@@ -3,6 +3,7 @@
 //   forces.csv       time series (forces.csv.part while the run is going)
 //   snap_NNNNNN.h5   snapshots, indexed by snapshots.xmf for ParaView
 //   restart.h5       the latest restart state; restart_last_good.h5 after a blow-up
+//   fields_mean.h5   time-averaged grid fields (sampling.interval > 0), fields_mean.xmf
 //   status.txt       how the run ended; summary.txt the final numbers (key = value)
 #pragma once
 #include <fstream>
@@ -30,6 +31,7 @@ public:
   void force_row(const ForceRow& row);
   void snapshot(const ParticleStore& particles, double time, std::int64_t index);
   void restart(const RestartState& state, const std::string& name = "restart.h5");
+  void averaged_fields(const SamplingGrid& grid, const AveragedFields& fields);
   /// Closes forces.csv and writes status.txt and summary.txt.
   void finish(const std::string& status, const std::string& summary);
   const std::string& directory() const { return dir_; }

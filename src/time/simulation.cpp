@@ -22,6 +22,14 @@ double support_radius(const Parameters& p) {
   return kernel_support_over_h(p.scheme.kernel) * p.smoothing_length();
 }
 
+SamplingGrid sampling_grid(const Parameters& p, const DomainBox& box) {
+  const double spacing = p.sampling.spacing > 0 ? p.sampling.spacing : p.geometry.dr;
+  const double half = 0.5 * p.geometry.channel_height;
+  return make_sampling_grid(spacing, std::max(p.sampling.x_min, box.x_min),
+                            std::min(p.sampling.x_max, box.x_min + box.length_x * (1 - 1e-12)),
+                            -half, half);
+}
+
 double fluid_fraction(const ParticleStore& s, double volume, double area) {
   return static_cast<double>(s.count(Kind::fluid)) * volume / area;
 }
@@ -44,7 +52,10 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
                     fluid_fraction(channel_.particles, params.geometry.dr * params.geometry.dr,
                                    params.geometry.channel_height * params.domain_length())),
       steady_(params.steady.window, params.steady.tolerance, params.steady.t_min,
-              params.physics.bulk_velocity) {
+              params.physics.bulk_velocity),
+      sampler_(params.sampling, channel_.box, sampling_grid(params, channel_.box),
+               params.scheme.kernel, params.smoothing_length(),
+               params.geometry.dr * params.geometry.dr) {
   volume_ = params.geometry.dr * params.geometry.dr;
   density_ = params.physics.density;
   mass_ = density_ * volume_;
@@ -90,6 +101,7 @@ void Simulation::restore(const RestartState& st) {
   snapshot_index_ = st.snapshot_index;
   next_restart_time_ = st.next_restart_time;
   steady_.restore(st.steady_history);
+  sampler_.restore(st.sampling_blocks);
 }
 
 RestartState Simulation::checkpoint() {
@@ -108,6 +120,7 @@ RestartState Simulation::restart_state() const {
   st.snapshot_index = snapshot_index_;
   st.next_restart_time = next_restart_time_;
   st.steady_history = steady_.samples();
+  st.sampling_blocks = sampler_.blocks();
   return st;
 }
 
@@ -297,6 +310,12 @@ void Simulation::move_particles() {
   }
 }
 
+void Simulation::sample_fields() {
+  if (!sampler_.due(time_)) return;
+  ScopedStage timer(times_, Stage::io);
+  sampler_.sample(particles_, time_);
+}
+
 void Simulation::shift_particles() {
   ScopedStage timer(times_, Stage::operators);
   shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, volume_, particles_);
@@ -353,6 +372,7 @@ int Simulation::run() {
       out.finish("failed: " + *problem, "end = failed\n");
       return 3;
     }
+    sample_fields();
     const StepReport& r = report_;
     const WallForce& c = r.body_coefficients;
     steady_.add({time_, c.x(), c.y(), r.bulk_velocity, r.body_force});
@@ -375,6 +395,7 @@ int Simulation::run() {
       ScopedStage timer(times_, Stage::io);
       next_restart_time_ += params_.output.restart_interval;
       out.restart(checkpoint());
+      if (sampler_.enabled()) out.averaged_fields(sampler_.grid(), sampler_.average());
     }
     if (omp_get_wtime() >= next_progress) {
       next_progress += params_.output.progress_interval;
@@ -393,6 +414,7 @@ int Simulation::run() {
   {
     ScopedStage timer(times_, Stage::io);
     out.restart(checkpoint());
+    if (sampler_.enabled()) out.averaged_fields(sampler_.grid(), sampler_.average());
   }
   const double elapsed = omp_get_wtime() - start;
   const SteadySample mean = steady_.latest_window_mean();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "boundary/walls.hpp"
+#include "diagnostics/field_sampler.hpp"
 #include "diagnostics/forces.hpp"
 #include "diagnostics/steady_state.hpp"
 #include "forcing/flow_rate.hpp"
@@ -57,6 +58,10 @@ public:
   std::int64_t step_count() const { return step_; }
   const Channel& channel() const { return channel_; }
   const StageTimes& stage_times() const { return times_; }
+  /// The time-averaged grid fields (sampling group of the namelist).
+  const FieldSampler& sampler() const { return sampler_; }
+  /// Takes a sample of the averaged fields if one is due at the present time.
+  void sample_fields();
   /// Force on the body with the pressure level measured from its mean edge pressure.
   WallForce level_free_body_force() const;
   /// The state as it stands (restart_last_good.h5 after a blow-up).
@@ -94,6 +99,7 @@ private:
   PressureSystem pressure_system_;
   FlowRateControl flow_control_;
   SteadyStateDetector steady_;
+  FieldSampler sampler_;
   StageTimes times_;
 
   // Physical constants of the run.
