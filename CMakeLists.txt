@@ -66,4 +66,5 @@ add_executable(isph src/main.cpp)
 target_link_libraries(isph PRIVATE isph_core)
 
 enable_testing()
+add_subdirectory(postproc)
 add_subdirectory(tests)

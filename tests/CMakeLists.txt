@@ -8,12 +8,13 @@ add_executable(isph_tests
   unit/test_geometry.cpp
   unit/test_ppe.cpp
   unit/test_sampler.cpp
+  unit/test_postproc.cpp
   unit/test_shifting.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp
   validation/test_poiseuille.cpp
 )
-target_link_libraries(isph_tests PRIVATE isph_core GTest::gtest)
+target_link_libraries(isph_tests PRIVATE isph_core isph_post GTest::gtest)
 target_include_directories(isph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(isph_tests PRIVATE ISPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)
@@ -25,3 +26,6 @@ add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_inp
 add_test(NAME cli.input_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/input_cases.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input)
 # A blow-up is detected, reported, and never written out as data.
 add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
+# The post-processing chain on a small run recorded by the test: force statistics, spectrum,
+# recirculation length, figures and the Table 1 tool.
+add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/postproc_pipeline.sh $<TARGET_FILE:isph> $<TARGET_FILE_DIR:isph-forces> ${CMAKE_SOURCE_DIR})

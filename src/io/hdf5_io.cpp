@@ -79,6 +79,19 @@ std::vector<T> read_array(hid_t file, const std::string& name, const std::string
   return data;
 }
 
+// A dataset of any rank, flattened row-major.
+template <class T>
+std::vector<T> read_flat(hid_t file, const std::string& name, const std::string& path) {
+  Handle set{H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (set.id < 0) throw std::runtime_error(path + ": no dataset '" + name + "'");
+  Handle space{H5Dget_space(set.id), H5Sclose};
+  const hssize_t n = H5Sget_simple_extent_npoints(space.id);
+  std::vector<T> data(n > 0 ? static_cast<std::size_t>(n) : 0);
+  if (n > 0 && H5Dread(set.id, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw std::runtime_error(path + ": cannot read " + name);
+  return data;
+}
+
 template <class T>
 T read_scalar(hid_t file, const std::string& name, const std::string& path) {
   const auto v = read_array<T>(file, name, path);
@@ -176,15 +189,36 @@ void write_averaged_fields(const std::string& path, const SamplingGrid& grid,
   });
 }
 
+// HDF5's own error printing off for the life of the object (errors are reported by exceptions).
+struct QuietHdf5 {
+  H5E_auto2_t handler = nullptr;
+  void* data = nullptr;
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &handler, &data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, handler, data); }
+};
+
+void read_averaged_fields(const std::string& path, SamplingGrid& grid, AveragedFields& f) {
+  QuietHdf5 quiet;
+  Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (file.id < 0) throw std::runtime_error(path + ": not an HDF5 file");
+  grid.x = read_array<double>(file.id, "x", path);
+  grid.y = read_array<double>(file.id, "y", path);
+  f.u = read_flat<double>(file.id, "u", path);
+  f.v = read_flat<double>(file.id, "v", path);
+  f.p = read_flat<double>(file.id, "p", path);
+  f.count = read_flat<std::int32_t>(file.id, "count", path);
+  for (std::size_t len : {f.u.size(), f.v.size(), f.p.size(), f.count.size()})
+    if (len != grid.nodes()) throw std::runtime_error(path + ": fields do not match the grid");
+  f.samples = read_scalar<std::int64_t>(file.id, "samples", path);
+  f.t_first = read_scalar<double>(file.id, "t_first", path);
+  f.t_last = read_scalar<double>(file.id, "t_last", path);
+}
+
 RestartState read_restart(const std::string& path) {
-  H5E_auto2_t old_handler;
-  void* old_data;
-  H5Eget_auto2(H5E_DEFAULT, &old_handler, &old_data);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // report errors ourselves
-  struct Restore {
-    H5E_auto2_t h; void* d;
-    ~Restore() { H5Eset_auto2(H5E_DEFAULT, h, d); }
-  } restore{old_handler, old_data};
+  QuietHdf5 quiet;
   Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
   if (file.id < 0) throw std::runtime_error(path + ": not an HDF5 file");
   RestartState st;

@@ -35,6 +35,8 @@ void write_restart(const std::string& path, const RestartState& state);
 /// (ny x nx, row = y), samples, t_first, t_last.
 void write_averaged_fields(const std::string& path, const SamplingGrid& grid,
                            const AveragedFields& fields);
+/// Reads what write_averaged_fields wrote; throws std::runtime_error naming the file.
+void read_averaged_fields(const std::string& path, SamplingGrid& grid, AveragedFields& fields);
 
 /// Reads a restart file; throws std::runtime_error naming the file if it is not one.
 RestartState read_restart(const std::string& path);

@@ -1,0 +1,103 @@
+// isph-forces RUN_DIR [--transient T] [--pad N]
+// Force statistics and spectra of a run: mean, rms fluctuation and peak-to-peak of Cd and Cl
+// (with the pressure / viscous split) after the start-up transient, the Strouhal number of the
+// lift St = f D / U0 and the drag frequency beside it. The transient is the steady window's
+// start for a run that stopped steady, the value given with --transient, or detected
+// (time_series.hpp). Writes RUN_DIR/force_stats.txt (key = value) and RUN_DIR/spectrum.csv.
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <string>
+
+#include "input/parameters.hpp"
+#include "io/atomic_file.hpp"
+#include "spectrum.hpp"
+#include "time_series.hpp"
+
+using namespace isph::post;
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]).rfind("-", 0) == 0) {
+    std::cerr << "usage: isph-forces RUN_DIR [--transient T] [--pad N]\n";
+    return 2;
+  }
+  const std::string dir = argv[1];
+  double transient = -1;
+  int pad = 8;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--transient" && i + 1 < argc) transient = std::atof(argv[++i]);
+    else if (a == "--pad" && i + 1 < argc) pad = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::cerr << "isph-forces: unknown argument '" << a << "'\n";
+      return 2;
+    }
+  }
+  try {
+    const isph::Parameters p = isph::load_parameters(dir + "/parameters.nml", {"restart.file="});
+    const Table forces = read_csv(dir + "/forces.csv");
+    const auto summary = read_key_values(dir + "/summary.txt");
+    const auto& t = forces.at("t");
+    if (t.size() < 16) throw std::runtime_error(dir + "/forces.csv: fewer than 16 rows");
+    const double t_end = t.back();
+    std::string transient_from = "command line";
+    if (transient < 0) {
+      auto end = summary.find("end");
+      if (end != summary.end() && end->second == "steady") {
+        transient = t_end - p.steady.window;
+        transient_from = "steady window";
+      } else {
+        transient = detect_transient_end(t, forces.at("cd"), forces.at("cl"));
+        transient_from = "detected";
+      }
+    }
+    const double U0 = p.physics.bulk_velocity, D = p.geometry.diameter;
+    std::ostringstream out;
+    out << std::setprecision(8);
+    out << "transient_end = " << transient << "\ntransient_from = " << transient_from
+        << "\nwindow_start = " << transient << "\nwindow_end = " << t_end;
+    for (const char* name : {"cd", "cl", "cd_p", "cd_v", "cl_p", "cl_v"}) {
+      const WindowStats s = window_stats(t, forces.at(name), transient, t_end);
+      out << "\n" << name << "_mean = " << s.mean << "\n" << name << "_rms = " << s.rms << "\n"
+          << name << "_peak_to_peak = " << s.peak_to_peak;
+    }
+    const WindowStats cl = window_stats(t, forces.at("cl"), transient, t_end);
+    const WindowStats cd = window_stats(t, forces.at("cd"), transient, t_end);
+    out << "\nlift_oscillates = " << (cl.rms > 0.01 ? "yes" : "no");
+    try {
+      const double duration = t_end - transient;
+      const Spectrum lift = amplitude_spectrum(t, forces.at("cl"), transient, t_end, pad, 1.5 / duration);
+      const Spectrum drag = amplitude_spectrum(t, forces.at("cd"), transient, t_end, pad, 1.5 / duration);
+      // Uncertainty: the spread of the peak between the two halves of the window.
+      const double middle = 0.5 * (transient + t_end);
+      const Spectrum first = amplitude_spectrum(t, forces.at("cl"), transient, middle, pad, 3 / duration);
+      const Spectrum second = amplitude_spectrum(t, forces.at("cl"), middle, t_end, pad, 3 / duration);
+      const double scale = D / U0;
+      out << "\nst = " << lift.peak_frequency * scale
+          << "\nst_half_window_spread = " << 0.5 * std::fabs(first.peak_frequency - second.peak_frequency) * scale
+          << "\nst_bin_width = " << lift.resolution * scale
+          << "\ncl_peak_amplitude = " << lift.peak_amplitude
+          << "\ndrag_frequency_st = " << drag.peak_frequency * scale
+          << "\ndrag_over_lift_frequency = " << drag.peak_frequency / std::max(lift.peak_frequency, 1e-300)
+          << "\nspectrum_samples = " << lift.samples << "\nspectrum_duration = " << lift.duration;
+      std::ostringstream csv;
+      csv << std::setprecision(10) << "frequency,st,cl_amplitude,cd_amplitude\n";
+      for (std::size_t k = 0; k < lift.frequency.size(); ++k)
+        csv << lift.frequency[k] << ',' << lift.frequency[k] * scale << ',' << lift.amplitude[k]
+            << ',' << (k < drag.amplitude.size() ? drag.amplitude[k] : 0.0) << '\n';
+      isph::write_text_atomically(dir + "/spectrum.csv", csv.str());
+    } catch (const std::runtime_error& e) {
+      out << "\nst = nan\nspectrum = " << e.what();
+    }
+    out << "\n";
+    isph::write_text_atomically(dir + "/force_stats.txt", out.str());
+    std::cout << out.str();
+    (void)cd;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "isph-forces: error: " << e.what() << "\n";
+    return 1;
+  }
+}

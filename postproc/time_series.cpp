@@ -1,0 +1,107 @@
+#include "time_series.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace isph::post {
+
+const std::vector<double>& Table::at(const std::string& name) const {
+  auto it = columns.find(name);
+  if (it == columns.end()) throw std::runtime_error("no column '" + name + "'");
+  return it->second;
+}
+
+Table read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
+  std::vector<std::string> names;
+  {
+    std::stringstream header(line);
+    std::string name;
+    while (std::getline(header, name, ',')) names.push_back(name);
+  }
+  Table table;
+  for (const auto& n : names) table.columns[n];
+  std::vector<std::vector<double>*> column;
+  for (const auto& n : names) column.push_back(&table.columns[n]);
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    std::stringstream row(line);
+    std::string cell;
+    std::size_t k = 0;
+    while (std::getline(row, cell, ',')) {
+      if (k >= names.size()) break;
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str()) throw std::runtime_error(path + ":" + std::to_string(number) + ": not a number: '" + cell + "'");
+      column[k++]->push_back(v);
+    }
+    if (k != names.size())
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": " + std::to_string(k) +
+                               " columns, the header has " + std::to_string(names.size()));
+  }
+  return table;
+}
+
+std::map<std::string, std::string> read_key_values(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::map<std::string, std::string> kv;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    kv[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return kv;
+}
+
+WindowStats window_stats(const std::vector<double>& t, const std::vector<double>& y, double t0, double t1) {
+  WindowStats s;
+  double weight = 0, sum = 0, lo = INFINITY, hi = -INFINITY;
+  // Each sample stands for the time from the previous sample to it.
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t[i] < t0 || t[i] > t1) continue;
+    const double w = t[i] - t[i - 1];
+    weight += w;
+    sum += w * y[i];
+    lo = std::min(lo, y[i]);
+    hi = std::max(hi, y[i]);
+    ++s.samples;
+  }
+  if (s.samples == 0 || weight <= 0) return s;
+  s.mean = sum / weight;
+  double squares = 0;
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (t[i] >= t0 && t[i] <= t1) squares += (t[i] - t[i - 1]) * (y[i] - s.mean) * (y[i] - s.mean);
+  s.rms = std::sqrt(squares / weight);
+  s.peak_to_peak = hi - lo;
+  return s;
+}
+
+double detect_transient_end(const std::vector<double>& t, const std::vector<double>& cd,
+                            const std::vector<double>& cl, double tolerance) {
+  if (t.size() < 8) return t.empty() ? 0 : t.front();
+  const double start = t.front(), end = t.back(), record = end - start;
+  const double middle = start + 0.5 * record, block = 0.1 * record, step = record / 40;
+  const WindowStats cd_ref = window_stats(t, cd, middle, end), cl_ref = window_stats(t, cl, middle, end);
+  for (int k = 0; k < 20; ++k) {
+    const double t0 = start + k * step;
+    const WindowStats cd_block = window_stats(t, cd, t0, t0 + block);
+    const WindowStats cl_block = window_stats(t, cl, t0, t0 + block);
+    if (cd_block.samples < 2) continue;
+    const bool cd_same = std::fabs(cd_block.mean - cd_ref.mean) <= tolerance * std::fabs(cd_ref.mean);
+    const bool cl_same = std::fabs(cl_block.rms - cl_ref.rms) <= 0.1 * cl_ref.rms + 1e-3;
+    if (cd_same && cl_same) return t0;
+  }
+  return middle;
+}
+
+}  // namespace isph::post

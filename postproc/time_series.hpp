@@ -1,0 +1,35 @@
+// Force histories written by isph (forces.csv) and the statistics of their stationary part.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+namespace isph::post {
+
+/// Columns of a CSV file with a header line, by name.
+struct Table {
+  std::map<std::string, std::vector<double>> columns;
+  const std::vector<double>& at(const std::string& name) const;
+  std::size_t rows() const { return columns.empty() ? 0 : columns.begin()->second.size(); }
+};
+/// Reads a numeric CSV with a header; throws std::runtime_error naming file and line.
+Table read_csv(const std::string& path);
+
+/// `key = value` lines (summary.txt, force_stats.txt).
+std::map<std::string, std::string> read_key_values(const std::string& path);
+
+/// Mean, root-mean-square fluctuation about the mean, and peak-to-peak over t in [t0, t1],
+/// each sample weighted by its share of time (dt may vary).
+struct WindowStats {
+  double mean = 0, rms = 0, peak_to_peak = 0;
+  std::size_t samples = 0;
+};
+WindowStats window_stats(const std::vector<double>& t, const std::vector<double>& y, double t0, double t1);
+
+/// The end of the start-up transient: the earliest t0 (on a grid of 1/40 of the record, at most
+/// half the record) where the block [t0, t0 + record/10] already looks like the second half of
+/// the record: the same Cd mean to `tolerance` |mean| and the same Cl rms to 10 % (+ 1e-3).
+double detect_transient_end(const std::vector<double>& t, const std::vector<double>& cd,
+                            const std::vector<double>& cl, double tolerance = 5e-3);
+
+}  // namespace isph::post

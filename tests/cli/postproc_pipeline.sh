@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Records a small run (circle, Re = 20, a 5 D wake, 1.2 time units with sampled fields), then
+# runs the post-processing tools and the Table 1 tool on it and checks what they wrote.
+# usage: postproc_pipeline.sh ISPH POSTPROC_BIN_DIR SOURCE_DIR
+set -euo pipefail
+isph=$1 bin=$2 src=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+run="$work/circle_re20"
+fail() { echo "FAIL: $*"; exit 1; }
+
+OMP_NUM_THREADS=2 "$isph" "$src/input/circle_re20.nml" geometry.downstream_length=5 \
+  time.t_end=1.2 steady.enabled=.false. sampling.interval=0.02 sampling.t_start=0.4 \
+  sampling.x_max=5 output.directory="$run" >"$work/log" 2>&1 || { cat "$work/log"; fail "isph failed"; }
+
+"$bin/isph-forces" "$run" --transient 0.4 >"$work/forces.out" || fail "isph-forces failed"
+grep -q '^cd_mean = ' "$run/force_stats.txt" || fail "no cd_mean in force_stats.txt"
+grep -q '^transient_from = command line' "$run/force_stats.txt" || fail "--transient ignored"
+cd=$(grep '^cd_mean = ' "$run/force_stats.txt" | cut -d' ' -f3)
+awk -v cd="$cd" 'BEGIN { exit !(cd > 2 && cd < 10) }' || fail "implausible Cd $cd"
+[ -s "$run/spectrum.csv" ] || fail "no spectrum.csv"
+
+"$bin/isph-recirculation" "$run" >"$work/recirc.out" || fail "isph-recirculation failed"
+grep -q '^reversed_flow = ' "$run/recirculation.txt" || fail "no recirculation result"
+[ "$(wc -l <"$run/centreline.csv")" -gt 20 ] || fail "centreline.csv too short"
+
+/usr/bin/python3 "$src/postproc/figures.py" "$run" >"$work/figures.out" || fail "figures.py failed"
+for f in axial_velocity velocity_vectors force_history centreline; do
+  [ -s "$run/figures/$f.png" ] || fail "no figure $f.png"
+done
+
+/usr/bin/python3 "$src/postproc/table1.py" "$work" circle_re20 square_re20 >"$work/table.out" ||
+  fail "table1.py failed"
+grep -q "^| circle, Re = 20, dr = D/10 | $(printf '%.3f' "$cd") " "$work/table1.md" ||
+  { cat "$work/table1.md"; fail "the table does not carry the run's Cd"; }
+grep -q "^| square, Re = 20, dr = D/10 | not run " "$work/table1.md" || fail "a missing run is not marked"
+[ "$(wc -l <"$work/table1.csv")" -eq 3 ] || fail "table1.csv should have a header and two rows"
+
+# Bad input to the tools: a clear message and a non-zero exit, nothing written.
+if "$bin/isph-forces" "$work/nowhere" >"$work/bad.out" 2>&1; then fail "isph-forces accepted a missing run"; fi
+grep -q 'isph-forces: error: ' "$work/bad.out" || fail "no error message for a missing run"
+echo "post-processing pipeline OK (Cd = $cd)"

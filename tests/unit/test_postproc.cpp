@@ -1,0 +1,112 @@
+// Post-processing cores: the Strouhal number of a noisy, unevenly sampled sinusoid (FFTW), the
+// recirculation length of a profile with a known root (GSL B-spline fit), force statistics and
+// the transient detector.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "recirculation.hpp"
+#include "spectrum.hpp"
+#include "time_series.hpp"
+
+using namespace isph::post;
+
+namespace {
+// Irregular time steps (as a CFL-limited run writes them): dt in [0.7, 1.3] x mean.
+std::vector<double> uneven_times(double t_end, double mean_dt, std::mt19937& rng) {
+  std::uniform_real_distribution<double> jitter(0.7, 1.3);
+  std::vector<double> t{0.0};
+  while (t.back() < t_end) t.push_back(t.back() + mean_dt * jitter(rng));
+  return t;
+}
+}  // namespace
+
+TEST(Spectrum, StrouhalNumberOfANoisySinusoidWithinHalfAPercent) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (double f : {0.1493, 0.2137, 0.51}) {
+    const std::vector<double> t = uneven_times(120.0, 0.02, rng);
+    std::vector<double> cl(t.size()), cd(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      // lift at f with noise (amplitude 30 % of the signal) and a slow drift; drag at 2 f
+      cl[i] = 0.3 * std::sin(2 * M_PI * f * t[i] + 0.4) + 0.002 * t[i] + noise(rng);
+      cd[i] = 3.0 + 0.05 * std::sin(4 * M_PI * f * t[i]) + 0.3 * noise(rng);
+    }
+    const Spectrum lift = amplitude_spectrum(t, cl, 20.0, 120.0, 8, 1.5 / 100.0);
+    const Spectrum drag = amplitude_spectrum(t, cd, 20.0, 120.0, 8, 1.5 / 100.0);
+    std::printf("f = %.4f: lift peak %.5f (error %.3f %%, bin width %.4f), drag peak %.5f\n", f,
+                lift.peak_frequency, 100 * (lift.peak_frequency / f - 1), lift.resolution,
+                drag.peak_frequency);
+    EXPECT_NEAR(lift.peak_frequency, f, 0.005 * f);
+    EXPECT_NEAR(drag.peak_frequency, 2 * f, 0.005 * 2 * f);
+    EXPECT_NEAR(lift.peak_amplitude, 0.3, 0.03);  // the scaling shows the sinusoid's amplitude
+    EXPECT_NEAR(lift.resolution, 0.01, 1e-3);
+  }
+}
+
+TEST(Spectrum, RefusesAWindowWithTooFewSamples) {
+  const std::vector<double> t{0, 1, 2, 3}, y{0, 1, 0, 1};
+  EXPECT_THROW(amplitude_spectrum(t, y, 0, 3), std::runtime_error);
+}
+
+TEST(Recirculation, RootOfAProfileWithAKnownRecirculationLength) {
+  // u(x) = (x - a)(x - root) e^{-(x - a)/2} / 2 + small noise behind a rear face at a = 0.5,
+  // sampled as on a grid of spacing 0.05 D; the root is at 0.5 + 0.942 D.
+  const double a = 0.5, root = 0.5 + 0.942;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<double> x, u;
+  for (int i = 0; i <= 200; ++i) {
+    const double xi = 0.05 * i;
+    x.push_back(xi);
+    u.push_back(xi < a ? NAN : 0.5 * (xi - a) * (xi - root) * std::exp(-(xi - a) / 2) + noise(rng));
+  }
+  const RecirculationFit fit = fit_recirculation(x, u, a, 1.0, 6.0);
+  ASSERT_TRUE(fit.reversed_flow);
+  ASSERT_TRUE(fit.found);
+  std::printf("Lr = %.5f +- %.5f (exact 0.942), fit residual rms %.2e\n", fit.length_over_d,
+              fit.length_sigma_over_d, fit.residual_rms);
+  EXPECT_NEAR(fit.length_over_d, 0.942, 0.005);
+  EXPECT_GT(fit.length_sigma_over_d, 0.0);
+  EXPECT_LT(fit.length_sigma_over_d, 0.005);
+  EXPECT_LT(std::fabs(fit.length_over_d - 0.942), 4 * fit.length_sigma_over_d + 1e-3);
+  EXPECT_NEAR(fit.residual_rms, 0.002, 0.0008);  // the fit smooths the noise, not the profile
+}
+
+TEST(Recirculation, NoReversedFlowMeansNoRecirculation) {
+  std::vector<double> x, u;
+  for (int i = 0; i <= 100; ++i) {
+    x.push_back(0.5 + 0.05 * i);
+    u.push_back(0.2 + 0.1 * x.back());
+  }
+  const RecirculationFit fit = fit_recirculation(x, u, 0.5, 1.0, 4.0);
+  EXPECT_FALSE(fit.reversed_flow);
+  EXPECT_FALSE(fit.found);
+}
+
+TEST(ForceStatistics, MeanRmsAndPeakToPeakOfASinusoid) {
+  std::mt19937 rng(11);
+  const std::vector<double> t = uneven_times(100.0, 0.01, rng);
+  std::vector<double> y(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) y[i] = 2.0 + 0.5 * std::sin(2 * M_PI * 0.25 * t[i]);
+  const WindowStats s = window_stats(t, y, 0, 100);
+  EXPECT_NEAR(s.mean, 2.0, 1e-3);
+  EXPECT_NEAR(s.rms, 0.5 / std::sqrt(2.0), 1e-3);
+  EXPECT_NEAR(s.peak_to_peak, 1.0, 1e-3);
+}
+
+TEST(ForceStatistics, TransientEndsWhenTheDecayHasDiedOut) {
+  std::mt19937 rng(5);
+  const std::vector<double> t = uneven_times(200.0, 0.05, rng);
+  std::vector<double> cd(t.size()), cl(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    cd[i] = 3.0 + 2.0 * std::exp(-t[i] / 5.0) + 0.05 * std::sin(t[i]);
+    cl[i] = 0.4 * (1 - std::exp(-t[i] / 10.0)) * std::sin(1.3 * t[i]);
+  }
+  const double t0 = detect_transient_end(t, cd, cl);
+  std::printf("transient detected to end at t = %.1f\n", t0);
+  // By t0 the decay of Cd is below the tolerance and the lift amplitude within 10 %.
+  EXPECT_GT(t0, 15.0);
+  EXPECT_LT(t0, 60.0);
+}
