@@ -138,10 +138,13 @@ def main():
                 ax.axhline(mean, color="r", lw=0.8, label=f"mean {mean:.3f}")
                 ax.legend(loc="upper right")
             ax.set_ylabel(label)
-        lo, hi = np.percentile(f["cd"], [2, 100])
-        axes[0].set_ylim(lo - 0.2 * (hi - lo) - 0.1, hi + 0.2 * (hi - lo) + 0.1)
+        # Scale to the flow after the impulsive start (its first tenth would flatten the rest).
+        later = f["t"] >= f["t"][0] + 0.1 * (f["t"][-1] - f["t"][0])
+        for ax, name in ((axes[0], "cd"), (axes[1], "cl")):
+            lo, hi = f[name][later].min(), f[name][later].max()
+            ax.set_ylim(lo - 0.15 * (hi - lo) - 0.02, hi + 0.15 * (hi - lo) + 0.02)
         axes[1].set_xlabel("t U0 / D")
-        axes[0].set_title(f"Force coefficients, {title} (shaded: averaging window)")
+        axes[0].set_title(f"Force coefficients, {title} (shaded: averaging window; start-up peak clipped)")
         save(fig, os.path.join(out, "force_history.png"))
 
     spectrum = os.path.join(run, "spectrum.csv")

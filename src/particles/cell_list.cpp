@@ -42,14 +42,16 @@ int CellList::cell_of(double x, double y) const {
 void CellList::bin(const std::vector<double>& x, const std::vector<double>& y) {
   const std::size_t n = x.size();
   const int ncell = nx_ * ny_;
-  std::vector<std::int32_t> cell(n);
+  std::vector<std::int32_t>& cell = cell_of_particle_;
+  cell.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) cell[i] = cell_of(x[i], y[i]);
   cell_start_.assign(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell[i] + 1];
   for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_particles_.resize(n);
-  std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  std::vector<std::int32_t>& fill = fill_;
+  fill.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) cell_particles_[fill[cell[i]]++] = static_cast<std::int32_t>(i);
 }
 
@@ -77,7 +79,8 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
   const double radius2 = radius * radius;
   const auto& start = cells.cell_start();
   const auto& members = cells.cell_particles();
-  std::vector<std::int32_t> count(n);
+  std::vector<std::int32_t>& count = list.row_count;
+  count.resize(n);
   // Two passes (count, then fill) so every particle writes only its own row.
   auto visit = [&](std::size_t a, auto&& on_pair) {
     int around[9];

@@ -50,6 +50,7 @@ private:
   int nx_ = 1, ny_ = 1;
   double inv_cell_x_ = 1, inv_cell_y_ = 1;
   std::vector<std::int32_t> cell_start_, cell_particles_;
+  std::vector<std::int32_t> cell_of_particle_, fill_;  // scratch of bin()
 };
 
 /// Neighbour list in compressed rows, with the pair geometry each operator needs:
@@ -59,6 +60,7 @@ struct NeighbourList {
   std::vector<std::int64_t> offset;  // row a: entries offset[a] .. offset[a+1]-1
   std::vector<std::int32_t> index;
   std::vector<double> dx, dy, r2, F;
+  std::vector<std::int32_t> row_count;  // scratch of the build, kept to avoid reallocation
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
 

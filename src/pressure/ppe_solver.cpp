@@ -48,13 +48,16 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   if (sys.reference_row < 0) throw std::logic_error("pressure reference particle not found");
   const std::size_t rows = sys.rows();
   // Room for the diagonal plus one entry per neighbour; rows are compacted afterwards.
-  std::vector<std::int64_t> capacity(rows + 1, 0);
+  std::vector<std::int64_t>& capacity = sys.capacity;
+  capacity.assign(rows + 1, 0);
   for (std::size_t r = 0; r < rows; ++r) {
     const auto a = sys.row_particle[r];
     capacity[r + 1] = capacity[r] + (list.offset[a + 1] - list.offset[a]) + 1;
   }
-  std::vector<std::int32_t> column(capacity[rows]);
-  std::vector<double> value(capacity[rows]);
+  std::vector<std::int32_t>& column = sys.wide_column;
+  std::vector<double>& value = sys.wide_value;
+  column.resize(capacity[rows]);
+  value.resize(capacity[rows]);
   sys.row_size.resize(rows);
   sys.rhs.resize(rows);
 #pragma omp parallel
@@ -178,10 +181,14 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_IJMatrix A;
   HYPRE_IJMatrixCreate(comm_, lower, upper, lower, upper, &A);
   HYPRE_IJMatrixSetObjectType(A, HYPRE_PARCSR);
-  std::vector<HYPRE_Int> sizes(sys.row_size.begin(), sys.row_size.end());
+  std::vector<HYPRE_Int>& sizes = sizes_;
+  sizes.assign(sys.row_size.begin(), sys.row_size.end());
   HYPRE_IJMatrixSetRowSizes(A, sizes.data());
   HYPRE_IJMatrixInitialize(A);
-  std::vector<HYPRE_BigInt> row_ids(rows), columns(sys.column.begin(), sys.column.end());
+  std::vector<HYPRE_BigInt>& row_ids = row_ids_;
+  std::vector<HYPRE_BigInt>& columns = columns_;
+  row_ids.resize(rows);
+  columns.assign(sys.column.begin(), sys.column.end());
   for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids[r] = lower + r;
   HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(),
                           columns.data(), sys.value.data());
@@ -205,7 +212,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&par_x));
   stats.transfer_seconds = omp_get_wtime() - t0;
 
-  const std::vector<double> guess = pressure;
+  std::vector<double>& guess = guess_;
+  guess = pressure;
   auto run_solve = [&] {
     HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, parcsr_A, par_b, par_x);
     HYPRE_Int iterations = 0;
@@ -264,7 +272,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     uniform_response_.assign(rows, 0.0);
     last_alpha_ = 0;
   }
-  std::vector<double> ones(rows, 1.0);
+  std::vector<double>& ones = ones_;
+  ones.assign(rows, 1.0);
   ones[sys.reference_row] = 0.0;
   double rhs_norm = 0;
   for (double v : sys.rhs) rhs_norm += v * v;

@@ -15,6 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include <HYPRE_utilities.h>
+
 #include "input/parameters.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
@@ -45,6 +47,10 @@ struct PressureSystem {
   std::int32_t reference_row = -1;
   std::vector<std::pair<std::int32_t, double>> reference_equation;  // the row that p_ref = 0 replaced
   double reference_rhs = 0;
+  // Scratch of the assembly (rows with room for every neighbour before compaction).
+  std::vector<std::int64_t> capacity;
+  std::vector<std::int32_t> wide_column;
+  std::vector<double> wide_value;
   std::size_t rows() const { return row_particle.size(); }
 };
 
@@ -106,6 +112,10 @@ private:
   int iterations_after_rebuild_ = 0;
   int last_iterations_ = 0;
   std::vector<double> uniform_response_;  // response to a uniform unit source (warm start)
+  // Buffers handed to hypre, kept between steps.
+  std::vector<HYPRE_Int> sizes_;
+  std::vector<HYPRE_BigInt> row_ids_, columns_;
+  std::vector<double> guess_, ones_;
   double last_alpha_ = 0;                 // the last step's uniform source (0: none yet)
 };
 

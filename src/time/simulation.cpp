@@ -128,7 +128,8 @@ RestartState Simulation::restart_state() const {
 // The step.
 
 std::optional<std::string> Simulation::step() {
-  const ParticleStore before = particles_;
+  before_step_ = particles_;
+  const ParticleStore& before = before_step_;
   const double body_force_before = body_force_, max_acceleration_before = max_acceleration_;
   auto undo = [&](const std::string& message) {
     particles_ = before;

@@ -118,6 +118,7 @@ private:
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
   std::vector<double> unknown_pressure_, dummy_offset_;
+  ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)
   StepReport report_;
 };
 
