@@ -105,7 +105,7 @@ def main():
             md.write(f'| {r["label"]} | {state} | | | | {paper("isph")} | {paper("starcd")} | | | |\n')
             continue
         lr = fmt(r["lr"]) + (f' ± {fmt(r["lr_sigma"])}' if r["lr_sigma"] == r["lr_sigma"] else "")
-        st = fmt(r["st"]) + (f' ± {fmt(r["st_spread"])}' if r["st"] == r["st"] else "")
+        st = fmt(r["st"], 4) + (f' ± {fmt(r["st_spread"], 4)}' if r["st"] == r["st"] else "")
         md.write(f'| {r["label"]} | {fmt(r["cd"])} (rms {fmt(r["cd_rms"])}) | {fmt(r["cl"])} (rms {fmt(r["cl_rms"])}) '
                  f'| {lr} | {st} | {paper("isph")} | {paper("starcd")} | {r["particles"]} | {r["window"]} '
                  f'| {r["wall_min"]:.1f} min ({r["threads"]} thread{"s" if r["threads"] != "1" else ""}, '
