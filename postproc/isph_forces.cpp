@@ -64,7 +64,6 @@ int main(int argc, char** argv) {
           << name << "_peak_to_peak = " << s.peak_to_peak;
     }
     const WindowStats cl = window_stats(t, forces.at("cl"), transient, t_end);
-    const WindowStats cd = window_stats(t, forces.at("cd"), transient, t_end);
     out << "\nlift_oscillates = " << (cl.rms > 0.01 ? "yes" : "no");
     try {
       const double duration = t_end - transient;
@@ -94,7 +93,6 @@ int main(int argc, char** argv) {
     out << "\n";
     isph::write_text_atomically(dir + "/force_stats.txt", out.str());
     std::cout << out.str();
-    (void)cd;
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "isph-forces: error: " << e.what() << "\n";
