@@ -42,6 +42,7 @@ add_library(isph_core STATIC
   src/input/parameters.cpp
   src/particles/particle_store.cpp
   src/particles/cell_list.cpp
+  src/parallel/domain_decomposition.cpp
   src/geometry/body.cpp
   src/geometry/channel.cpp
   src/sph/operators.cpp

@@ -42,28 +42,29 @@ int main(int argc, char** argv) {
     return 2;
   }
   isph::ParallelEnvironment parallel(&argc, &argv);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  // Every rank reads and checks the case; rank 0 speaks for all.
   isph::Parameters params;
   try {
     params = isph::load_parameters(args[0], {args.begin() + 1, args.end()});
   } catch (const isph::InputError& e) {
-    std::cerr << "isph: error: " << e.what() << "\n";
-    return 2;
-  }
-  int ranks = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1) {
-    // Each rank would integrate the whole channel and hand hypre overlapping rows.
-    std::cerr << "isph: error: " << ranks << " MPI ranks: the domain decomposition across ranks "
-              << "is not built yet (issue 4); run one rank with OpenMP threads\n";
+    if (rank == 0) std::cerr << "isph: error: " << e.what() << "\n";
     return 2;
   }
   try {
-    std::cout << "isph " << isph::code_version << ", " << omp_get_max_threads()
-              << " OpenMP thread(s), case " << args[0] << std::endl;
+    if (rank == 0)
+      std::cout << "isph " << isph::code_version << ", " << ranks << " MPI rank(s) x "
+                << omp_get_max_threads() << " OpenMP thread(s), case " << args[0] << std::endl;
     isph::Simulation simulation(params, MPI_COMM_WORLD);
     return simulation.run();
   } catch (const std::exception& e) {
-    std::cerr << "isph: error: " << e.what() << "\n";
+    // The same on every rank when it comes from the input (restart file, geometry); a fault
+    // on one rank alone must not leave the others waiting in a collective call.
+    std::cerr << "isph: error" << (ranks > 1 ? " (rank " + std::to_string(rank) + ")" : "") << ": "
+              << e.what() << "\n";
+    if (ranks > 1) MPI_Abort(MPI_COMM_WORLD, 1);
     return 1;
   }
 }

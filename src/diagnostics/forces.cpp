@@ -7,7 +7,7 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
   WallForce f;
   const double pair_scale = c.mass * c.volume / c.density;
   // Few particles belong to walls: a serial loop in particle order is cheap and deterministic.
-  for (std::size_t b = 0; b < s.size(); ++b) {
+  for (std::size_t b = 0; b < list.rows(); ++b) {
     if (s.wall[b] != wall) continue;
     for (std::int64_t k = list.offset[b]; k < list.offset[b + 1]; ++k) {
       const std::int32_t a = list.index[k];
@@ -25,16 +25,15 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
   return f;
 }
 
-double mean_edge_pressure(const ParticleStore& s, Wall wall) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t a = 0; a < s.size(); ++a) {
+PressureTotal edge_pressure_total(const ParticleStore& s, Wall wall, std::size_t count) {
+  PressureTotal total;
+  for (std::size_t a = 0; a < count; ++a) {
     if (s.wall[a] == wall && s.kind[a] == Kind::edge) {
-      sum += s.p[a];
-      ++n;
+      total.sum += s.p[a];
+      total.count += 1;
     }
   }
-  return n ? sum / n : 0.0;
+  return total;
 }
 
 }  // namespace isph

@@ -21,7 +21,8 @@ struct ForceScales {
   double mass, volume, density;
 };
 
-/// Force of the fluid on every particle of `wall`, the pressure measured from `pressure_level`.
+/// Force of the fluid on every particle of `wall` with a row in `list` (a rank's owned ones),
+/// the pressure measured from `pressure_level`.
 /// The symmetric gradient (Eq. 10) pairs p_a + p_b, and sum over fluid-wall pairs of
 /// grad W is only approximately zero (the discrete form of the closed-surface integral of n),
 /// so a constant added to p would leak into F; measuring p from a level that moves with it
@@ -29,7 +30,11 @@ struct ForceScales {
 WallForce wall_force(const NeighbourList& list, const ParticleStore& particles, Wall wall,
                      const ViscousTerm& viscous, const ForceScales& scales, double pressure_level);
 
-/// Mean pressure over the edge particles of `wall`.
-double mean_edge_pressure(const ParticleStore& particles, Wall wall);
+/// Sum and number of the pressures of the edge particles of `wall` among the first `count`
+/// particles (a rank's owned particles; the caller reduces over ranks for the mean).
+struct PressureTotal {
+  double sum = 0, count = 0;
+};
+PressureTotal edge_pressure_total(const ParticleStore& particles, Wall wall, std::size_t count);
 
 }  // namespace isph

@@ -5,8 +5,9 @@
 
 namespace isph {
 
-std::optional<std::string> check_health(const ParticleStore& s, const HealthLimits& lim) {
-  const std::size_t n = s.size();
+std::optional<std::string> check_health(const ParticleStore& s, const HealthLimits& lim,
+                                        std::size_t count) {
+  const std::size_t n = count;
   std::size_t first_bad = n;
 #pragma omp parallel for schedule(static) reduction(min : first_bad)
   for (std::size_t a = 0; a < n; ++a) {

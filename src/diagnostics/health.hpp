@@ -17,6 +17,8 @@ struct HealthLimits {
 };
 
 /// A message describing the first problem found, or nothing if the state is sound.
-std::optional<std::string> check_health(const ParticleStore& particles, const HealthLimits& limits);
+/// Checks the first `count` particles (a rank's owned particles).
+std::optional<std::string> check_health(const ParticleStore& particles, const HealthLimits& limits,
+                                        std::size_t count);
 
 }  // namespace isph

@@ -5,8 +5,8 @@
 namespace isph {
 
 double bulk_velocity(const ParticleStore& s, const std::vector<double>& u, double volume,
-                     double channel_area) {
-  const double sum = deterministic_sum(s.size(), [&](std::size_t a) {
+                     double channel_area, std::size_t count) {
+  const double sum = deterministic_sum(count, [&](std::size_t a) {
     return s.kind[a] == Kind::fluid ? u[a] : 0.0;
   });
   return sum * volume / channel_area;

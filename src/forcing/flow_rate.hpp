@@ -12,9 +12,9 @@
 
 namespace isph {
 
-/// U_b = sum_fluid u_a V / (H L).
+/// This rank's part of U_b = sum_fluid u_a V / (H L): the first `count` particles.
 double bulk_velocity(const ParticleStore& particles, const std::vector<double>& u, double volume,
-                     double channel_area);
+                     double channel_area, std::size_t count);
 
 class FlowRateControl {
 public:

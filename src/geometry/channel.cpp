@@ -86,9 +86,10 @@ Channel build_channel(const Parameters& prm) {
   return ch;
 }
 
-void print_particle_counts(std::ostream& out, const Parameters& p, const ParticleStore& s) {
-  out << "particles: fluid " << s.count(Kind::fluid) << ", edge " << s.count(Kind::edge)
-      << ", dummy " << s.count(Kind::dummy) << ", total " << s.size();
+void print_particle_counts(std::ostream& out, const Parameters& p, std::size_t fluid,
+                           std::size_t edge, std::size_t dummy) {
+  out << "particles: fluid " << fluid << ", edge " << edge << ", dummy " << dummy << ", total "
+      << fluid + edge + dummy;
   const auto& g = p.geometry;
   const bool dr01 = std::fabs(g.dr - 0.1) < 1e-9, dr005 = std::fabs(g.dr - 0.05) < 1e-9;
   const bool l28 = std::fabs(g.downstream_length - 28) < 1e-9;

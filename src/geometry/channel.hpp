@@ -26,6 +26,7 @@ struct Channel {
 Channel build_channel(const Parameters& p);
 
 /// Prints fluid / edge / dummy counts beside the paper's for the matching case.
-void print_particle_counts(std::ostream& out, const Parameters& p, const ParticleStore& s);
+void print_particle_counts(std::ostream& out, const Parameters& p, std::size_t fluid,
+                           std::size_t edge, std::size_t dummy);
 
 }  // namespace isph

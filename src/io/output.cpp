@@ -11,8 +11,9 @@
 
 namespace isph {
 
-RunOutput::RunOutput(const Parameters& params)
-    : dir_(params.output.directory), budget_(params.output.momentum_budget) {
+RunOutput::RunOutput(const Parameters& params, bool writer)
+    : dir_(params.output.directory), writer_(writer), budget_(params.output.momentum_budget) {
+  if (!writer_) return;
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("cannot create output folder " + dir_ + ": " + ec.message());
@@ -31,10 +32,11 @@ RunOutput::RunOutput(const Parameters& params)
 }
 
 RunOutput::~RunOutput() {
-  if (!finished_) forces_.close();  // left as forces.csv.part: the run did not end cleanly
+  if (writer_ && !finished_) forces_.close();  // left as forces.csv.part: the run did not end cleanly
 }
 
 void RunOutput::force_row(const ForceRow& r) {
+  if (!writer_) return;
   forces_ << r.step << ',' << r.t << ',' << r.dt << ',' << r.cd << ',' << r.cl << ',' << r.cd_p
           << ',' << r.cd_v << ',' << r.cl_p << ',' << r.cl_v << ',' << r.body_force << ','
           << r.bulk_velocity << ',' << r.max_speed << ',' << r.ppe_iterations << ','
@@ -45,6 +47,7 @@ void RunOutput::force_row(const ForceRow& r) {
 }
 
 void RunOutput::snapshot(const ParticleStore& s, double time, std::int64_t index) {
+  if (!writer_) return;
   char name[32];
   std::snprintf(name, sizeof name, "snap_%06lld.h5", static_cast<long long>(index));
   write_snapshot(dir_ + "/" + name, s, time);
@@ -82,10 +85,12 @@ void RunOutput::write_xdmf() {
 }
 
 void RunOutput::restart(const RestartState& state, const std::string& name) {
+  if (!writer_) return;
   write_restart(dir_ + "/" + name, state);
 }
 
 void RunOutput::averaged_fields(const SamplingGrid& grid, const AveragedFields& fields) {
+  if (!writer_) return;
   write_averaged_fields(dir_ + "/fields_mean.h5", grid, fields);
   // XDMF: a rectilinear grid (node coordinates x, y) with the averaged fields on its nodes.
   const std::size_t nx = grid.x.size(), ny = grid.y.size();
@@ -111,6 +116,7 @@ void RunOutput::averaged_fields(const SamplingGrid& grid, const AveragedFields& 
 }
 
 void RunOutput::finish(const std::string& status, const std::string& summary) {
+  if (!writer_) return;
   forces_.close();
   if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");
   std::filesystem::rename(dir_ + "/forces.csv.part", dir_ + "/forces.csv");

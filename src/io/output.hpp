@@ -25,8 +25,9 @@ struct ForceRow {
 
 class RunOutput {
 public:
-  /// Creates the folder and writes parameters.nml.
-  explicit RunOutput(const Parameters& params);
+  /// Creates the folder and writes parameters.nml. With `writer` false (MPI ranks other than
+  /// 0, whose data reaches rank 0 by gathers) nothing is ever written.
+  RunOutput(const Parameters& params, bool writer);
   ~RunOutput();
   void force_row(const ForceRow& row);
   void snapshot(const ParticleStore& particles, double time, std::int64_t index);
@@ -39,6 +40,7 @@ public:
 private:
   void write_xdmf();
   std::string dir_;
+  bool writer_;
   bool budget_;
   std::ofstream forces_;
   struct SnapshotEntry {

@@ -74,8 +74,9 @@ int CellList::neighbour_cells(int c, int out[9]) const {
 }
 
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
-                          const std::vector<double>& y, double radius, NeighbourList& list) {
-  const std::size_t n = x.size();
+                          const std::vector<double>& y, double radius, NeighbourList& list,
+                          std::size_t rows) {
+  const std::size_t n = std::min(rows, x.size());
   const double radius2 = radius * radius;
   const auto& start = cells.cell_start();
   const auto& members = cells.cell_particles();

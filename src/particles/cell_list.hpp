@@ -64,9 +64,11 @@ struct NeighbourList {
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
 
-/// Finds all pairs closer than `radius` (excluding self) using a binned cell list. Leaves
-/// F untouched (zeroed); kernels fill it (sph/kernels.hpp).
+/// Finds all pairs closer than `radius` (excluding self) using a binned cell list, for the
+/// first `rows` particles (all of them by default; a rank lists its owned particles, whose
+/// neighbours may be ghosts). Leaves F zeroed; kernels fill it (sph/kernels.hpp).
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
-                          const std::vector<double>& y, double radius, NeighbourList& list);
+                          const std::vector<double>& y, double radius, NeighbourList& list,
+                          std::size_t rows = static_cast<std::size_t>(-1));
 
 }  // namespace isph

@@ -1,5 +1,6 @@
 #include "particles/particle_store.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace isph {
@@ -37,14 +38,16 @@ void ParticleStore::reorder(const std::vector<std::int32_t>& order) {
 }
 
 void ParticleStore::refresh_owner_indices() {
-  std::vector<std::int32_t> index_of_id(size(), -1);
+  // Ids are 0..N-1 over all ranks; a rank holds a subset.
+  std::int64_t largest = -1;
   for (std::size_t i = 0; i < size(); ++i) {
-    if (id[i] < 0 || static_cast<std::size_t>(id[i]) >= size())
-      throw std::logic_error("particle ids must be 0..N-1");
-    index_of_id[id[i]] = static_cast<std::int32_t>(i);
+    if (id[i] < 0) throw std::logic_error("particle ids must be non-negative");
+    largest = std::max(largest, id[i]);
   }
+  index_of_id.assign(largest + 1, -1);
+  for (std::size_t i = 0; i < size(); ++i) index_of_id[id[i]] = static_cast<std::int32_t>(i);
   for (std::size_t i = 0; i < size(); ++i)
-    owner[i] = owner_id[i] < 0 ? -1 : index_of_id[owner_id[i]];
+    owner[i] = owner_id[i] < 0 || owner_id[i] > largest ? -1 : index_of_id[owner_id[i]];
 }
 
 std::size_t ParticleStore::count(Kind k) const {

@@ -22,6 +22,7 @@ struct ParticleStore {
   std::vector<std::int64_t> owner_id;  // dummy: id of its edge particle on the wall normal; else -1
   std::vector<double> normal_x, normal_y;  // wall particles: outward wall normal (into the fluid)
   std::vector<std::int32_t> owner;         // index of owner_id after the last reorder
+  std::vector<std::int32_t> index_of_id;   // scratch of refresh_owner_indices: id -> index
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
@@ -29,7 +30,8 @@ struct ParticleStore {
                  double ny);
   /// Applies `order` (new index -> old index) to every field, then refreshes `owner`.
   void reorder(const std::vector<std::int32_t>& order);
-  /// Recomputes `owner` (indices) from `owner_id` (permanent labels).
+  /// Recomputes `owner` (indices) from `owner_id` (permanent labels); -1 where the owner is
+  /// not in this store (it is always there for a dummy, see parallel/domain_decomposition.hpp).
   void refresh_owner_indices();
   std::size_t count(Kind k) const;
 };

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -24,28 +25,47 @@ ParallelEnvironment::~ParallelEnvironment() {
   MPI_Finalize();
 }
 
+void number_unknowns(const ParticleStore& s, std::size_t owned, bool renumber, MPI_Comm comm,
+                     PressureSystem& sys) {
+  if (renumber || sys.row_of_id.empty()) {
+    std::int64_t largest = 0;
+    for (std::size_t a = 0; a < owned; ++a) largest = std::max(largest, s.id[a]);
+    sys.row_of_id.assign(largest + 1, -1);
+    std::int32_t rows = 0;
+    for (std::size_t a = 0; a < owned; ++a)
+      if (s.kind[a] != Kind::dummy) sys.row_of_id[s.id[a]] = rows++;
+    sys.row_particle.resize(rows);
+    std::int64_t below = 0, mine = rows;
+    MPI_Exscan(&mine, &below, 1, MPI_INT64_T, MPI_SUM, comm);
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    if (rank == 0) below = 0;  // MPI_Exscan leaves rank 0's result undefined
+    MPI_Allreduce(&mine, &sys.global_rows, 1, MPI_INT64_T, MPI_SUM, comm);
+    if (sys.global_rows > std::numeric_limits<std::int32_t>::max())
+      throw std::runtime_error("more PPE unknowns than this hypre build's 32-bit indices hold");
+    sys.first_row = static_cast<std::int32_t>(below);
+  }
+  sys.column_of.assign(owned, -1);
+  std::size_t found = 0;
+  for (std::size_t a = 0; a < owned; ++a) {
+    const std::int32_t row = s.id[a] < static_cast<std::int64_t>(sys.row_of_id.size())
+                                 ? sys.row_of_id[s.id[a]] : -1;
+    if (row < 0) continue;
+    sys.column_of[a] = sys.first_row + row;
+    sys.row_particle[row] = static_cast<std::int32_t>(a);
+    ++found;
+  }
+  if (found != sys.rows()) throw std::logic_error("number_unknowns: the owned particles changed");
+}
+
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              bool renumber, PressureSystem& sys) {
-  const std::size_t n = s.size();
-  if (renumber || sys.row_of_id.size() != n) {
-    sys.row_of_id.assign(n, -1);
-    std::int32_t rows = 0;
-    for (std::size_t a = 0; a < n; ++a)
-      if (s.kind[a] != Kind::dummy) sys.row_of_id[s.id[a]] = rows++;
-    sys.row_particle.resize(rows);
-  }
-  sys.unknown_of.assign(n, -1);
-  for (std::size_t a = 0; a < n; ++a) {
-    const std::int32_t row = sys.row_of_id[s.id[a]];
-    if (row < 0) continue;
-    sys.unknown_of[a] = row;
-    sys.row_particle[row] = static_cast<std::int32_t>(a);
-  }
-  sys.reference_row = sys.row_of_id.at(reference_id);
-  if (sys.reference_row < 0) throw std::logic_error("pressure reference particle not found");
+                              PressureSystem& sys) {
+  if (sys.column_of.size() != s.size()) throw std::logic_error("PPE columns of the ghosts missing");
+  sys.reference_row = reference_id >= 0 && reference_id < static_cast<std::int64_t>(sys.row_of_id.size())
+                          ? sys.row_of_id[reference_id] : -1;
   const std::size_t rows = sys.rows();
   // Room for the diagonal plus one entry per neighbour; rows are compacted afterwards.
   std::vector<std::int64_t>& capacity = sys.capacity;
@@ -66,6 +86,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
 #pragma omp for schedule(static)
     for (std::size_t r = 0; r < rows; ++r) {
       const std::int32_t a = sys.row_particle[r];
+      const std::int32_t own_column = sys.first_row + static_cast<std::int32_t>(r);
       entries.clear();
       double diagonal = 0, offset_source = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
@@ -73,10 +94,10 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         const double w = -laplacian_weight(list.F[k], list.r2[k], eta2, volume, density);
         const bool dummy = s.kind[b] == Kind::dummy;
         if (dummy) offset_source += w * dummy_offset[b];
-        const std::int32_t b_unknown = dummy ? sys.unknown_of[s.owner[b]] : sys.unknown_of[b];
-        if (b_unknown == static_cast<std::int32_t>(r)) continue;  // p_a - p_a: no coupling
+        const std::int32_t b_column = dummy ? sys.column_of[s.owner[b]] : sys.column_of[b];
+        if (b_column == own_column) continue;  // p_a - p_a: no coupling
         diagonal += w;
-        entries.emplace_back(b_unknown, -w);
+        entries.emplace_back(b_column, -w);
       }
       sys.rhs[r] = -divergence[a] / dt + offset_source;
       std::sort(entries.begin(), entries.end());
@@ -84,13 +105,13 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         // Keep the real equation for the compatibility correction, then pin p_ref = 0
         // (diagonal kept so the row is scaled like its neighbours for the AMG hierarchy).
         sys.reference_equation = entries;
-        sys.reference_equation.emplace_back(static_cast<std::int32_t>(r), diagonal);
+        sys.reference_equation.emplace_back(own_column, diagonal);
         sys.reference_rhs = sys.rhs[r];
         sys.rhs[r] = 0;
         entries.clear();
       }
       std::int64_t out = capacity[r];
-      column[out] = static_cast<std::int32_t>(r);
+      column[out] = own_column;
       value[out++] = diagonal;
       for (std::size_t e = 0; e < entries.size(); ++e) {
         if (out > capacity[r] + 1 && column[out - 1] == entries[e].first) {
@@ -171,11 +192,31 @@ void PressureSolver::build_hierarchy() {
   HYPRE_ParCSRBiCGSTABSetPrecond(hypre_->krylov, HYPRE_BoomerAMGSolve, keep_hierarchy, amg);
 }
 
+void PressureSolver::share_reference_equation(const PressureSystem& sys) {
+  // Flattened as [rhs, column, coefficient, column, coefficient, ...] by the rank holding it.
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  int holder = sys.reference_row >= 0 ? rank : std::numeric_limits<int>::max();
+  MPI_Allreduce(MPI_IN_PLACE, &holder, 1, MPI_INT, MPI_MIN, comm_);
+  if (holder == std::numeric_limits<int>::max())
+    throw std::logic_error("pressure reference particle not found on any rank");
+  int length = 0;
+  if (sys.reference_row >= 0) {
+    reference_terms_.assign(1, sys.reference_rhs);
+    for (const auto& [column, coefficient] : sys.reference_equation)
+      reference_terms_.insert(reference_terms_.end(), {static_cast<double>(column), coefficient});
+    length = static_cast<int>(reference_terms_.size());
+  }
+  MPI_Bcast(&length, 1, MPI_INT, holder, comm_);
+  reference_terms_.resize(length);
+  MPI_Bcast(reference_terms_.data(), length, MPI_DOUBLE, holder, comm_);
+}
+
 SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>& pressure) {
   SolveStats stats;
   const HYPRE_BigInt rows = static_cast<HYPRE_BigInt>(sys.rows());
   if (pressure.size() != sys.rows()) throw std::logic_error("pressure vector of the wrong size");
-  const HYPRE_BigInt lower = 0, upper = rows - 1;  // one rank owns every row for now
+  const HYPRE_BigInt lower = sys.first_row, upper = sys.first_row + rows - 1;
   double t0 = omp_get_wtime();
 
   HYPRE_IJMatrix A;
@@ -188,7 +229,7 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   std::vector<HYPRE_BigInt>& row_ids = row_ids_;
   std::vector<HYPRE_BigInt>& columns = columns_;
   row_ids.resize(rows);
-  columns.assign(sys.column.begin(), sys.column.end());
+  columns.assign(sys.column.begin(), sys.column.end());  // HYPRE_BigInt may be wider
   for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids[r] = lower + r;
   HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(),
                           columns.data(), sys.value.data());
@@ -274,11 +315,13 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   }
   std::vector<double>& ones = ones_;
   ones.assign(rows, 1.0);
-  ones[sys.reference_row] = 0.0;
+  if (sys.reference_row >= 0) ones[sys.reference_row] = 0.0;
   double rhs_norm = 0;
   for (double v : sys.rhs) rhs_norm += v * v;
+  MPI_Allreduce(MPI_IN_PLACE, &rhs_norm, 1, MPI_DOUBLE, MPI_SUM, comm_);
   rhs_norm = std::sqrt(rhs_norm);
-  const double ones_norm = std::sqrt(static_cast<double>(rows - 1));
+  const double ones_norm = std::sqrt(static_cast<double>(sys.global_rows - 1));
+  share_reference_equation(sys);
   HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
   double alpha = 0, response_residual = 0;
   auto uniform_solve = [&](double alpha_scale) {
@@ -294,12 +337,16 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     run_solve();
     response_residual = stats.relative_residual;
     HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
-    double row_of_p = 0, row_of_response = 0;
-    for (const auto& [column, coefficient] : sys.reference_equation) {
-      row_of_p += coefficient * pressure[column];
-      row_of_response += coefficient * uniform_response_[column];
+    // The reference row's equation applied to p and g, each rank adding the columns it holds.
+    double row_of[2] = {0, 0};
+    for (std::size_t e = 1; e < reference_terms_.size(); e += 2) {
+      const HYPRE_BigInt column = static_cast<HYPRE_BigInt>(reference_terms_[e]);
+      if (column < lower || column > upper) continue;
+      row_of[0] += reference_terms_[e + 1] * pressure[column - lower];
+      row_of[1] += reference_terms_[e + 1] * uniform_response_[column - lower];
     }
-    alpha = (sys.reference_rhs - row_of_p) / (row_of_response - 1.0);
+    MPI_Allreduce(MPI_IN_PLACE, row_of, 2, MPI_DOUBLE, MPI_SUM, comm_);
+    alpha = (reference_terms_[0] - row_of[0]) / (row_of[1] - 1.0);
   };
   auto combined_residual = [&] {
     return first_residual + std::fabs(alpha) * response_residual * ones_norm / std::max(rhs_norm, 1e-300);

@@ -32,19 +32,24 @@ public:
   ParallelEnvironment& operator=(const ParallelEnvironment&) = delete;
 };
 
-/// The assembled system in compressed rows (row r is particle row_particle[r]).
+/// The assembled system in compressed rows. Local row r is particle row_particle[r] and global
+/// row first_row + r; this rank holds rows first_row .. first_row + rows() - 1 of global_rows.
+/// Columns are global rows (one rank: the same as local rows).
 struct PressureSystem {
   // Row numbering by particle id, fixed between renumberings so that a reused AMG hierarchy
   // (built for one numbering) stays valid when the particle store is re-sorted in between.
-  std::vector<std::int32_t> row_of_id;      // particle id -> unknown (-1: dummy)
-  std::vector<std::int32_t> row_particle;   // unknown -> particle index
-  std::vector<std::int32_t> unknown_of;     // particle index -> unknown (-1: dummy)
+  std::vector<std::int32_t> row_of_id;      // particle id -> local row (-1: dummy or not owned)
+  std::vector<std::int32_t> row_particle;   // local row -> particle index
+  std::vector<std::int32_t> column_of;      // particle index -> global column (-1: dummy);
+                                            // ghosts' entries come with the halo exchange
+  std::int32_t first_row = 0;
+  std::int64_t global_rows = 0;
   std::vector<std::int32_t> row_size;       // nonzeros in each row
   std::vector<std::int64_t> row_offset;     // start of each row in column/value
   std::vector<std::int32_t> column;
   std::vector<double> value;
   std::vector<double> rhs;
-  std::int32_t reference_row = -1;
+  std::int32_t reference_row = -1;          // local row pinned to p = 0 (-1: on another rank)
   std::vector<std::pair<std::int32_t, double>> reference_equation;  // the row that p_ref = 0 replaced
   double reference_rhs = 0;
   // Scratch of the assembly (rows with room for every neighbour before compaction).
@@ -54,15 +59,22 @@ struct PressureSystem {
   std::size_t rows() const { return row_particle.size(); }
 };
 
+/// Numbers the unknowns: the owned (first `owned`) fluid and edge particles. With `renumber`
+/// (or on first use) the rows follow the present storage order, cell order after a sort, and
+/// this rank's rows follow those of the lower ranks of `comm`; otherwise each particle keeps
+/// its row (the owned set must not have changed). Sets column_of for the owned particles.
+void number_unknowns(const ParticleStore& particles, std::size_t owned, bool renumber,
+                     MPI_Comm comm, PressureSystem& system);
+
 /// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
 /// b has p_b = p_owner(b) + dummy_offset[b] (boundary/walls.hpp), the offsets moving to the
-/// right-hand side; the reference particle's row is p = 0. With `renumber` the rows follow the
-/// present storage order (cell order after a sort); otherwise the last numbering is kept.
+/// right-hand side; the reference particle's row is p = 0. Needs number_unknowns first and
+/// column_of for every neighbour.
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              bool renumber, PressureSystem& system);
+                              PressureSystem& system);
 
 struct SolveStats {
   int iterations = 0;          // both solves together
@@ -103,6 +115,7 @@ private:
   struct Hypre;  // hypre objects (matrices, vectors, solvers) kept between steps
   void build_hierarchy();
   void release_hierarchy();
+  void share_reference_equation(const PressureSystem& system);
 
   MPI_Comm comm_;
   PpeParams params_;
@@ -115,6 +128,7 @@ private:
   // Buffers handed to hypre, kept between steps.
   std::vector<HYPRE_Int> sizes_;
   std::vector<HYPRE_BigInt> row_ids_, columns_;
+  std::vector<double> reference_terms_;  // the reference equation, shared by every rank
   std::vector<double> guess_, ones_;
   double last_alpha_ = 0;                 // the last step's uniform source (0: none yet)
 };

@@ -10,6 +10,7 @@ namespace {
 
 class NoShifting final : public ParticleShifting {
 public:
+  bool moves_particles() const override { return false; }
   void shift(const NeighbourList&, const DomainBox&, double, double, double, ParticleStore&) override {}
 };
 
@@ -18,7 +19,7 @@ public:
   explicit XuShifting(double c) : c_(c) {}
   void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
              double volume, ParticleStore& s) override {
-    const std::size_t n = s.size();
+    const std::size_t n = list.rows();
     shift_x_.assign(n, 0.0);
     shift_y_.assign(n, 0.0);
     velocity_x_.resize(n);

@@ -19,7 +19,10 @@ namespace isph {
 class ParticleShifting {
 public:
   virtual ~ParticleShifting() = default;
-  /// Shifts fluid particles (positions already moved this step; pairs from this step's list).
+  /// Whether shift() moves anything (if not, the caller need not refresh ghost positions).
+  virtual bool moves_particles() const { return true; }
+  /// Shifts the fluid particles with a row in `list` (positions already moved this step, ghosts'
+  /// too; pairs from this step's list).
   virtual void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
                      double volume, ParticleStore& particles) = 0;
 };

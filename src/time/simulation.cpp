@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,6 +41,7 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
       comm_(comm),
       channel_(build_channel(params)),
       particles_(channel_.particles),
+      decomposition_(comm, channel_.box, support_radius(params), channel_.particles),
       cells_(channel_.box, support_radius(params)),
       viscous_(make_viscous_term(params.scheme.viscous, params.kinematic_viscosity(),
                                  params.geometry.dr * params.geometry.dr,
@@ -71,6 +73,10 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
   } else {
     restore(read_restart(params.restart.file));
   }
+  global_fluid_ = particles_.count(Kind::fluid);
+  global_edge_ = particles_.count(Kind::edge);
+  global_dummy_ = particles_.count(Kind::dummy);
+  decomposition_.keep_owned(particles_);
 }
 
 Simulation::~Simulation() = default;
@@ -109,9 +115,9 @@ RestartState Simulation::checkpoint() {
   return restart_state();
 }
 
-RestartState Simulation::restart_state() const {
+RestartState Simulation::restart_state() {
   RestartState st;
-  st.particles = particles_;
+  st.particles = decomposition_.gather(particles_);
   st.time = time_;
   st.step = step_;
   st.body_force = body_force_;
@@ -128,11 +134,14 @@ RestartState Simulation::restart_state() const {
 // The step.
 
 std::optional<std::string> Simulation::step() {
+  decomposition_.drop_ghosts(particles_);
   before_step_ = particles_;
   const ParticleStore& before = before_step_;
   const double body_force_before = body_force_, max_acceleration_before = max_acceleration_;
   auto undo = [&](const std::string& message) {
     particles_ = before;
+    decomposition_.adopt(particles_);
+    pressure_solver_.invalidate();  // its numbering may belong to a migration undone here
     body_force_ = body_force_before;
     max_acceleration_ = max_acceleration_before;
     std::ostringstream msg;
@@ -141,6 +150,7 @@ std::optional<std::string> Simulation::step() {
     return std::optional<std::string>(msg.str());
   };
 
+  exchange_halo();
   find_neighbours();
   choose_time_step();
   predict_velocity();
@@ -162,12 +172,13 @@ std::optional<std::string> Simulation::step() {
   report_.t = time_;
   report_.dt = dt_;
   report_.body_force = body_force_;
-  report_.bulk_velocity = bulk_velocity(particles_, particles_.u, volume_, channel_area_);
+  report_.bulk_velocity = decomposition_.sum(
+      bulk_velocity(particles_, particles_.u, volume_, channel_area_, decomposition_.owned()));
   const HealthLimits limits{params_.stability.max_speed_factor * params_.physics.bulk_velocity,
                             0.5 * channel_.height,
                             params_.stability.penetration_depth * params_.geometry.dr,
                             channel_.body.get()};
-  if (auto problem = check_health(particles_, limits)) {
+  if (auto problem = decomposition_.first_message(check_health(particles_, limits, decomposition_.owned()))) {
     time_ -= dt_;
     --step_;
     return undo(*problem);
@@ -175,25 +186,38 @@ std::optional<std::string> Simulation::step() {
   return std::nullopt;
 }
 
-void Simulation::find_neighbours() {
+void Simulation::exchange_halo() {
   ScopedStage timer(times_, Stage::neighbours);
+  // A new AMG hierarchy is the one moment the hypre row partition may change: particles that
+  // drifted into another slab move rank then, and the rows are renumbered in cell order.
+  const bool local_due = pressure_solver_.rebuild_due(pressure_system_.rows());
+  const bool renumber = decomposition_.any(local_due);
+  if (renumber && !local_due) pressure_solver_.invalidate();
+  if (renumber) decomposition_.migrate(particles_);
   if (step_ % params_.time.sort_interval == 0) {
     cells_.bin(particles_.x, particles_.y);
     particles_.reorder(cells_.sorted_order());
   }
+  number_unknowns(particles_, decomposition_.owned(), renumber, comm_, pressure_system_);
+  decomposition_.exchange_ghosts(particles_, pressure_system_.column_of);
+}
+
+void Simulation::find_neighbours() {
+  ScopedStage timer(times_, Stage::neighbours);
   cells_.bin(particles_.x, particles_.y);
   build_neighbour_list(cells_, channel_.box, particles_.x, particles_.y, support_radius(params_),
-                       neighbours_);
+                       neighbours_, decomposition_.owned());
   with_kernel(params_.scheme.kernel, h_, [&](auto kernel) { fill_kernel_gradients(kernel, neighbours_); });
 }
 
 void Simulation::choose_time_step() {
-  const std::size_t n = particles_.size();
+  const std::size_t owned = decomposition_.owned();
   double max_speed = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_speed)
-  for (std::size_t a = 0; a < n; ++a)
+  for (std::size_t a = 0; a < owned; ++a)
     if (particles_.kind[a] == Kind::fluid)
       max_speed = std::max(max_speed, std::hypot(particles_.u[a], particles_.v[a]));
+  max_speed = decomposition_.max(max_speed);
   report_.max_speed = max_speed;
   // The bulk velocity bounds the velocity scale from below: a run from rest has max|u| = 0.
   const double speed = std::max(max_speed, params_.physics.bulk_velocity);
@@ -207,40 +231,40 @@ void Simulation::choose_time_step() {
 
 void Simulation::predict_velocity() {
   ScopedStage timer(times_, Stage::operators);
-  const std::size_t n = particles_.size();
+  const std::size_t owned = decomposition_.owned();
   viscous_->accelerations(neighbours_, particles_.kind, particles_.u, particles_.v, visc_x_, visc_y_);
-  u_star_.resize(n);
-  v_star_.resize(n);
+  u_star_.resize(particles_.size());
+  v_star_.resize(particles_.size());
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
+  for (std::size_t a = 0; a < owned; ++a) {
     const bool fluid = particles_.kind[a] == Kind::fluid;
     u_star_[a] = fluid ? particles_.u[a] + dt_ * visc_x_[a] : 0.0;
     v_star_[a] = fluid ? particles_.v[a] + dt_ * visc_y_[a] : 0.0;
   }
-  body_force_ = flow_control_.body_force(bulk_velocity(particles_, u_star_, volume_, channel_area_),
-                                         time_, dt_);
+  body_force_ = flow_control_.body_force(
+      decomposition_.sum(bulk_velocity(particles_, u_star_, volume_, channel_area_, owned)), time_, dt_);
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a)
+  for (std::size_t a = 0; a < owned; ++a)
     if (particles_.kind[a] == Kind::fluid) u_star_[a] += dt_ * body_force_;
+  decomposition_.update_ghosts({&u_star_, &v_star_});
 }
 
 void Simulation::assemble_pressure() {
   ScopedStage timer(times_, Stage::ppe_assembly);
   velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_);
   wall_pressure_->offsets(particles_, body_force_, density_, dummy_offset_);
-  // Rows follow the storage (cell) order whenever a new AMG hierarchy is due, and keep that
-  // numbering while the hierarchy is reused.
-  const std::size_t unknowns = particles_.size() - particles_.count(Kind::dummy);
+  // Rows numbered in exchange_halo (storage order when a new AMG hierarchy is due, kept
+  // while the hierarchy is reused).
   assemble_pressure_system(neighbours_, particles_, divergence_, dummy_offset_, dt_, volume_,
-                           density_, eta2_, channel_.pressure_reference_id,
-                           pressure_solver_.rebuild_due(unknowns), pressure_system_);
+                           density_, eta2_, channel_.pressure_reference_id, pressure_system_);
 }
 
 void Simulation::solve_pressure() {
   const auto& rows = pressure_system_.row_particle;
   unknown_pressure_.resize(rows.size());
   // Warm start from the last pressure, moved to the level the pinned row asks for.
-  const double guess_level = particles_.p[rows[pressure_system_.reference_row]];
+  const std::int32_t reference = pressure_system_.reference_row;
+  const double guess_level = decomposition_.sum(reference >= 0 ? particles_.p[rows[reference]] : 0.0);
   for (std::size_t r = 0; r < rows.size(); ++r) unknown_pressure_[r] = particles_.p[rows[r]] - guess_level;
   report_.ppe = pressure_solver_.solve(pressure_system_, unknown_pressure_);
   // The symmetric gradient (Eq. 10) depends on the free level: with p_a + p_b < 0 it pulls
@@ -248,7 +272,9 @@ void Simulation::solve_pressure() {
   // lowest pressure to zero keeps every pair repulsive; the forces on the body do not depend on
   // the level (level_free_body_force).
   if (params_.scheme.pressure_level == "minimum_zero") {
-    const double lowest = *std::min_element(unknown_pressure_.begin(), unknown_pressure_.end());
+    double lowest = std::numeric_limits<double>::infinity();
+    for (double p : unknown_pressure_) lowest = std::min(lowest, p);
+    lowest = decomposition_.min(lowest);
     for (double& p : unknown_pressure_) p -= lowest;
   }
   times_.add(Stage::ppe_assembly, report_.ppe.transfer_seconds);
@@ -256,12 +282,25 @@ void Simulation::solve_pressure() {
   times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
   for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
   wall_pressure_->apply(particles_, dummy_offset_);
+  decomposition_.update_ghosts({&particles_.p});
 }
+
+namespace {
+WallForce summed_over_ranks(const DomainDecomposition& d, WallForce f) {
+  double parts[4] = {f.pressure_x, f.pressure_y, f.viscous_x, f.viscous_y};
+  d.sum(parts, 4);
+  return {parts[0], parts[1], parts[2], parts[3]};
+}
+}  // namespace
 
 WallForce Simulation::level_free_body_force() const {
   if (!channel_.body) return {};
-  return wall_force(neighbours_, particles_, Wall::body, *viscous_, {mass_, volume_, density_},
-                    mean_edge_pressure(particles_, Wall::body));
+  const PressureTotal edges = edge_pressure_total(particles_, Wall::body, decomposition_.owned());
+  double total[2] = {edges.sum, edges.count};
+  decomposition_.sum(total, 2);
+  const double level = total[1] > 0 ? total[0] / total[1] : 0.0;
+  return summed_over_ranks(decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_,
+                                                      {mass_, volume_, density_}, level));
 }
 
 void Simulation::measure_forces() {
@@ -275,9 +314,13 @@ void Simulation::measure_forces() {
     report_.body_coefficients = {c * f.pressure_x, c * f.pressure_y, c * f.viscous_x, c * f.viscous_y};
   }
   if (params_.output.momentum_budget) {
-    if (channel_.body) report_.body = wall_force(neighbours_, particles_, Wall::body, *viscous_, scales, 0);
-    const WallForce bottom = wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, scales, 0);
-    const WallForce top = wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, scales, 0);
+    if (channel_.body)
+      report_.body = summed_over_ranks(
+          decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_, scales, 0));
+    const WallForce bottom = summed_over_ranks(
+        decomposition_, wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, scales, 0));
+    const WallForce top = summed_over_ranks(
+        decomposition_, wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, scales, 0));
     report_.plates = {bottom.pressure_x + top.pressure_x, bottom.pressure_y + top.pressure_y,
                       bottom.viscous_x + top.viscous_x, bottom.viscous_y + top.viscous_y};
   }
@@ -288,23 +331,23 @@ void Simulation::correct_velocity() {
   pressure_gradient(neighbours_, particles_.p, volume_, density_, grad_x_, grad_y_,
                     params_.scheme.pressure_gradient == "symmetric" ? GradientForm::symmetric
                                                                     : GradientForm::difference);
-  const std::size_t n = particles_.size();
+  const std::size_t owned = decomposition_.owned();
   double max_acceleration = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_acceleration)
-  for (std::size_t a = 0; a < n; ++a) {
+  for (std::size_t a = 0; a < owned; ++a) {
     if (particles_.kind[a] != Kind::fluid) continue;
     particles_.u[a] = u_star_[a] - dt_ * grad_x_[a];
     particles_.v[a] = v_star_[a] - dt_ * grad_y_[a];
     const double fx = visc_x_[a] + body_force_ - grad_x_[a], fy = visc_y_[a] - grad_y_[a];
     max_acceleration = std::max(max_acceleration, std::hypot(fx, fy));
   }
-  max_acceleration_ = max_acceleration;
+  max_acceleration_ = decomposition_.max(max_acceleration);
 }
 
 void Simulation::move_particles() {
-  const std::size_t n = particles_.size();
+  const std::size_t owned = decomposition_.owned();
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
+  for (std::size_t a = 0; a < owned; ++a) {
     if (particles_.kind[a] != Kind::fluid) continue;
     particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * particles_.u[a]);
     particles_.y[a] += dt_ * particles_.v[a];
@@ -312,13 +355,18 @@ void Simulation::move_particles() {
 }
 
 void Simulation::sample_fields() {
-  if (!sampler_.due(time_)) return;
+  // Rank 0 holds the sampler (the gathered particles); it decides for all.
+  const bool root = decomposition_.rank() == 0;
+  if (!decomposition_.any(root && sampler_.due(time_))) return;
   ScopedStage timer(times_, Stage::io);
-  sampler_.sample(particles_, time_);
+  const ParticleStore& all = decomposition_.gather(particles_);
+  if (root) sampler_.sample(all, time_);
 }
 
 void Simulation::shift_particles() {
   ScopedStage timer(times_, Stage::operators);
+  if (shifting_->moves_particles())
+    decomposition_.update_ghosts({&particles_.x, &particles_.y, &particles_.u, &particles_.v});
   shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, volume_, particles_);
 }
 
@@ -342,16 +390,25 @@ double peak_memory_mib() {
 }  // namespace
 
 int Simulation::run() {
-  RunOutput out(params_);
-  print_particle_counts(std::cout, params_, particles_);
-  std::cout << "output: " << out.directory() << std::endl;
+  // Rank 0 writes every file and line; the others send it their particles when it does.
+  const bool root = decomposition_.rank() == 0;
+  RunOutput out(params_, root);
+  if (root) {
+    print_particle_counts(std::cout, params_, global_fluid_, global_edge_, global_dummy_);
+    if (decomposition_.distributed()) {
+      std::cout << "ranks: " << decomposition_.ranks() << " slabs along x, cuts at";
+      for (int r = 1; r < decomposition_.ranks(); ++r) std::cout << " " << decomposition_.slab(r).first;
+      std::cout << "\n";
+    }
+    std::cout << "output: " << out.directory() << std::endl;
+  }
   const double start = omp_get_wtime(), t_start = time_;
   double next_progress = start + params_.output.progress_interval;
   const double snapshot_every = params_.output.snapshot_interval;
   auto write_snapshot_if_due = [&] {
     if (snapshot_every <= 0 || time_ < next_snapshot_time_ - 1e-9 * snapshot_every) return;
     ScopedStage timer(times_, Stage::io);
-    out.snapshot(particles_, time_, snapshot_index_++);
+    out.snapshot(decomposition_.gather(particles_), time_, snapshot_index_++);
     while (next_snapshot_time_ <= time_ + 1e-9 * snapshot_every) next_snapshot_time_ += snapshot_every;
   };
   if (params_.restart.file.empty()) write_snapshot_if_due();
@@ -366,9 +423,10 @@ int Simulation::run() {
       break;
     }
     if (auto problem = step()) {
-      std::cerr << "isph: error: " << *problem << "\nisph: the last good state (t = " << time_
-                << ", step " << step_ << ") is in " << out.directory()
-                << "/restart_last_good.h5; no further output was written" << std::endl;
+      if (root)
+        std::cerr << "isph: error: " << *problem << "\nisph: the last good state (t = " << time_
+                  << ", step " << step_ << ") is in " << out.directory()
+                  << "/restart_last_good.h5; no further output was written" << std::endl;
       out.restart(restart_state(), "restart_last_good.h5");
       out.finish("failed: " + *problem, "end = failed\n");
       return 3;
@@ -396,9 +454,9 @@ int Simulation::run() {
       ScopedStage timer(times_, Stage::io);
       next_restart_time_ += params_.output.restart_interval;
       out.restart(checkpoint());
-      if (sampler_.enabled()) out.averaged_fields(sampler_.grid(), sampler_.average());
+      if (sampler_.enabled() && root) out.averaged_fields(sampler_.grid(), sampler_.average());
     }
-    if (omp_get_wtime() >= next_progress) {
+    if (root && omp_get_wtime() >= next_progress) {
       next_progress += params_.output.progress_interval;
       const double eta = (params_.time.t_end - time_) / std::max(time_ - t_start, 1e-300) * elapsed;
       std::cerr << std::setprecision(4) << "t " << time_ << "/" << params_.time.t_end << " step "
@@ -415,9 +473,12 @@ int Simulation::run() {
   {
     ScopedStage timer(times_, Stage::io);
     out.restart(checkpoint());
-    if (sampler_.enabled()) out.averaged_fields(sampler_.grid(), sampler_.average());
+    if (sampler_.enabled() && root) out.averaged_fields(sampler_.grid(), sampler_.average());
   }
-  const double elapsed = omp_get_wtime() - start;
+  const double elapsed = decomposition_.max(omp_get_wtime() - start);
+  const double memory_mib = decomposition_.sum(peak_memory_mib());
+  for (double& s : times_.seconds) s = decomposition_.max(s);
+  const std::size_t total_particles = global_fluid_ + global_edge_ + global_dummy_;
   const SteadySample mean = steady_.latest_window_mean();
   const WallForce& c = report_.body_coefficients;
   const std::int64_t steps = step_ - first_step;
@@ -425,22 +486,24 @@ int Simulation::run() {
   summary << std::setprecision(8);
   summary << "end = " << (end == RunEnd::steady ? "steady" : end == RunEnd::t_end ? "t_end" : "max_steps")
           << "\nreason = " << reason << "\nt = " << time_ << "\nsteps = " << steps
-          << "\nfluid = " << particles_.count(Kind::fluid) << "\nedge = " << particles_.count(Kind::edge)
-          << "\ndummy = " << particles_.count(Kind::dummy)
+          << "\nfluid = " << global_fluid_ << "\nedge = " << global_edge_
+          << "\ndummy = " << global_dummy_
           << "\ncd_window_mean = " << mean.cd << "\ncl_window_mean = " << mean.cl
           << "\nwindow = " << params_.steady.window << "\ncd = " << c.x() << "\ncl = " << c.y()
           << "\ncd_pressure = " << c.pressure_x << "\ncd_viscous = " << c.viscous_x
           << "\ncl_pressure = " << c.pressure_y << "\ncl_viscous = " << c.viscous_y
           << "\nbody_force = " << report_.body_force << "\nbulk_velocity = " << report_.bulk_velocity
-          << "\nwall_seconds = " << elapsed << "\nthreads = " << omp_get_max_threads()
-          << "\npeak_memory_mib = " << peak_memory_mib();
+          << "\nwall_seconds = " << elapsed << "\nranks = " << decomposition_.ranks()
+          << "\nthreads = " << omp_get_max_threads()
+          << "\npeak_memory_mib = " << memory_mib;
   for (int s = 0; s < static_cast<int>(Stage::count); ++s)
     summary << "\nseconds_per_step_" << stage_names[s] << " = "
             << times_.seconds[s] / std::max<std::int64_t>(steps, 1);
   summary << "\nseconds_per_step = " << elapsed / std::max<std::int64_t>(steps, 1)
           << "\nparticle_steps_per_second = "
-          << static_cast<double>(particles_.size()) * steps / std::max(elapsed, 1e-300) << "\n";
+          << static_cast<double>(total_particles) * steps / std::max(elapsed, 1e-300) << "\n";
   out.finish("completed: " + reason, summary.str());
+  if (!root) return 0;
   std::cout << "isph: " << reason << "\nisph: t = " << time_ << " after " << steps << " steps in "
             << format_seconds(elapsed) << "\n"
             << std::setprecision(5) << "isph: Cd = " << c.x() << " (pressure " << c.pressure_x

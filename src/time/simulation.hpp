@@ -17,6 +17,7 @@
 #include "geometry/channel.hpp"
 #include "input/parameters.hpp"
 #include "io/hdf5_io.hpp"
+#include "parallel/domain_decomposition.hpp"
 #include "particles/cell_list.hpp"
 #include "pressure/ppe_solver.hpp"
 #include "sph/operators.hpp"
@@ -50,8 +51,10 @@ public:
   /// Advances one step; on a blow-up restores the state before the step and returns a message.
   std::optional<std::string> step();
 
+  /// This rank's particles: the owned ones first, then ghosts (parallel/domain_decomposition.hpp).
   const ParticleStore& particles() const { return particles_; }
   ParticleStore& particles() { return particles_; }
+  const DomainDecomposition& decomposition() const { return decomposition_; }
   const NeighbourList& neighbours() const { return neighbours_; }
   const StepReport& last_step() const { return report_; }
   double time() const { return time_; }
@@ -62,10 +65,12 @@ public:
   const FieldSampler& sampler() const { return sampler_; }
   /// Takes a sample of the averaged fields if one is due at the present time.
   void sample_fields();
-  /// Force on the body with the pressure level measured from its mean edge pressure.
+  /// Force on the body with the pressure level measured from its mean edge pressure (summed
+  /// over the ranks).
   WallForce level_free_body_force() const;
-  /// The state as it stands (restart_last_good.h5 after a blow-up).
-  RestartState restart_state() const;
+  /// The state as it stands (restart_last_good.h5 after a blow-up), gathered on rank 0 (the
+  /// other ranks get the scalars and no particles). Collective over the ranks.
+  RestartState restart_state();
   /// The state to write as a restart file. It also drops what the pressure solver carries
   /// between steps (AMG hierarchy, warm starts of the compatibility solve), so that the run
   /// goes on exactly as a run started from this file will.
@@ -73,7 +78,8 @@ public:
 
 private:
   // Stages of the step, in order.
-  void find_neighbours();   // cell list, periodic reorder, pairs and grad W (Eq. 2)
+  void exchange_halo();     // migration (with a new PPE numbering), sort, ghosts from other ranks
+  void find_neighbours();   // cell list, pairs and grad W (Eq. 2)
   void choose_time_step();  // Eq. 14: CFL, force and viscous limits
   void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
   void assemble_pressure(); // Eq. 7 with the divergence of Eq. 11 and Laplacian of Eq. 13
@@ -90,6 +96,8 @@ private:
   MPI_Comm comm_;
   Channel channel_;
   ParticleStore& particles_;
+  DomainDecomposition decomposition_;
+  std::size_t global_fluid_ = 0, global_edge_ = 0, global_dummy_ = 0;
   CellList cells_;
   NeighbourList neighbours_;
   std::unique_ptr<ViscousTerm> viscous_;

@@ -23,8 +23,9 @@ double manufactured_error(int n, int* iterations) {
   for (std::size_t i = 0; i < L.size(); ++i)
     divergence[i] = -2 * k * k * std::sin(k * s.x[i]) * std::sin(k * s.y[i]);
   PressureSystem sys;
+  number_unknowns(s, s.size(), true, MPI_COMM_WORLD, sys);
   assemble_pressure_system(L.list, s, divergence, offsets, dt, L.dr * L.dr, 1.0, 1e-10 * L.h * L.h,
-                           reference, true, sys);
+                           reference, sys);
   PpeParams prm = default_parameters().ppe;
   prm.tolerance = 1e-10;
   prm.max_iterations = 500;
@@ -78,8 +79,9 @@ TEST(PressureSolve, ReusedHierarchySolvesAMovedArrangement) {
   const double eta2 = 1e-10 * L.h * L.h, volume = L.dr * L.dr;
   PressureSystem sys;
   EXPECT_TRUE(reused.rebuild_due(L.size()));
+  number_unknowns(L.particles, L.size(), true, MPI_COMM_WORLD, sys);
   assemble_pressure_system(L.list, L.particles, source(L.particles), no_offsets, 1.0, volume, 1.0,
-                           eta2, 0, true, sys);
+                           eta2, 0, sys);
   std::vector<double> p(sys.rows(), 0.0);
   const SolveStats first = reused.solve(sys, p);
   ASSERT_TRUE(first.converged);
@@ -96,7 +98,8 @@ TEST(PressureSolve, ReusedHierarchySolvesAMovedArrangement) {
   s.reorder(reversed);
   L.rebuild_neighbours();
   EXPECT_FALSE(reused.rebuild_due(L.size()));
-  assemble_pressure_system(L.list, s, source(s), no_offsets, 1.0, volume, 1.0, eta2, 0, false, sys);
+  number_unknowns(s, s.size(), false, MPI_COMM_WORLD, sys);
+  assemble_pressure_system(L.list, s, source(s), no_offsets, 1.0, volume, 1.0, eta2, 0, sys);
   EXPECT_EQ(sys.row_particle[0], static_cast<std::int32_t>(s.size() - 1));  // id 0 keeps row 0
   const SolveStats second = reused.solve(sys, p);
   ASSERT_TRUE(second.converged);

@@ -1,0 +1,97 @@
+// Domain decomposition over MPI ranks: slabs along the periodic channel (x). Each rank owns the
+// particles of its slab and stores them first, [0, owned); copies of other ranks' particles
+// within one kernel support of its own ("ghosts") follow, refreshed every step. Every loop of
+// the step runs over owned rows only and reads ghosts as neighbours, so a rank computes
+// exactly what the one-rank run computes for the same particles.
+//
+// - Fluid particles belong to the slab holding their x. Wall particles never move; an edge
+//   particle belongs to the slab holding it, a dummy to its edge particle's rank, so the
+//   dummy's pressure rule (boundary/walls.hpp) and its PPE column stay local. A ghost dummy is
+//   always sent with its edge particle.
+// - Migration (fluid that has drifted into another slab goes to that slab's rank) happens only
+//   when the caller asks, i.e. when the PPE rows are renumbered and a new AMG hierarchy is
+//   built, because the hypre row partition must not change under a reused hierarchy. Between
+//   migrations particles drift a few tenths of dr past their slab; ghosts are chosen against
+//   each rank's actual extent, so the drift costs a few more ghosts, never a missing neighbour.
+// - Slab cuts split the initial particles into equal counts, so the body's slab is not heavier.
+// - With one rank every call is a no-op or a copy: the serial run is unchanged bit for bit.
+#pragma once
+#include <mpi.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <optional>
+#include <vector>
+
+#include "particles/cell_list.hpp"
+#include "particles/particle_store.hpp"
+
+namespace isph {
+
+class DomainDecomposition {
+public:
+  /// Cuts the channel into one slab per rank of `comm` from the initial (global) particles.
+  /// `halo_width` is the interaction radius.
+  DomainDecomposition(MPI_Comm comm, const DomainBox& box, double halo_width,
+                      const ParticleStore& global);
+
+  int rank() const { return rank_; }
+  int ranks() const { return ranks_; }
+  bool distributed() const { return ranks_ > 1; }
+  MPI_Comm comm() const { return comm_; }
+  /// Particles owned by this rank (the first `owned()` entries of the store).
+  std::size_t owned() const { return owned_; }
+  /// The slab [x_first, x_last) of `rank` (x_min + cut).
+  std::pair<double, double> slab(int rank) const;
+
+  /// Reduces a global store (as built or read from a restart file) to this rank's particles.
+  void keep_owned(ParticleStore& s);
+  /// Declares `s` (no ghosts) to be exactly this rank's particles, e.g. after a rollback.
+  void adopt(const ParticleStore& s) { owned_ = s.size(); }
+  /// Drops the ghosts, leaving the owned particles.
+  void drop_ghosts(ParticleStore& s) const;
+  /// Hands owned fluid particles outside this rank's slab to the slab's rank (no ghosts present).
+  void migrate(ParticleStore& s);
+  /// Appends ghosts: every particle of another rank within `halo_width` of this rank's extent,
+  /// and the edge particle of every ghost dummy. `column` (one entry per owned particle: its
+  /// global PPE column, -1 for a dummy) is extended with the ghosts' columns.
+  void exchange_ghosts(ParticleStore& s, std::vector<std::int32_t>& column);
+  /// Refreshes the ghost entries of per-particle fields from their owners (same ghosts as the
+  /// last exchange_ghosts); each field must have room for owned + ghosts.
+  void update_ghosts(std::initializer_list<std::vector<double>*> fields);
+  /// Every rank's owned particles in id order on rank 0 (others get an empty store). With one
+  /// rank, returns `s` as stored (no copy).
+  const ParticleStore& gather(const ParticleStore& s);
+
+  // Reductions over ranks (identical results on every rank).
+  double sum(double value) const;
+  void sum(double* values, int count) const;
+  std::int64_t sum(std::int64_t value) const;
+  double max(double value) const;
+  double min(double value) const;
+  bool any(bool value) const;
+  /// The message of the lowest rank that has one, on every rank.
+  std::optional<std::string> first_message(const std::optional<std::string>& message) const;
+
+private:
+  int slab_of(double x) const;
+  int home_rank(const ParticleStore& s, std::size_t a) const;
+  void exchange(const std::vector<std::vector<double>>& send, std::vector<double>& received,
+                int record) const;
+
+  MPI_Comm comm_;
+  int rank_ = 0, ranks_ = 1;
+  DomainBox box_;
+  double halo_width_;
+  std::vector<double> cuts_;  // slab r is [x_min + cuts_[r], x_min + cuts_[r + 1])
+  std::size_t owned_ = 0;
+  std::vector<std::vector<std::int32_t>> send_index_;  // ghosts sent to each rank (owned indices)
+  // Buffers kept between steps.
+  std::vector<std::vector<double>> send_buffer_;
+  std::vector<double> recv_buffer_;
+  std::vector<std::int32_t> stamp_;
+  ParticleStore gathered_;
+};
+
+}  // namespace isph
