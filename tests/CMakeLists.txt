@@ -29,3 +29,5 @@ add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.s
 # The post-processing chain on a small run recorded by the test: force statistics, spectrum,
 # recirculation length, figures and the Table 1 tool.
 add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/postproc_pipeline.sh $<TARGET_FILE:isph> $<TARGET_FILE_DIR:isph-forces> ${CMAKE_SOURCE_DIR})
+# The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
+add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)

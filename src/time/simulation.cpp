@@ -442,7 +442,7 @@ int Simulation::run() {
                    c.viscous_y, r.body_force, r.bulk_velocity, r.max_speed, r.ppe.iterations,
                    r.ppe.relative_residual, elapsed, 0, 0, 0, 0};
       if (params_.output.momentum_budget) {
-        row.drive_x = r.body_force * mass_ * particles_.count(Kind::fluid);
+        row.drive_x = r.body_force * mass_ * static_cast<double>(global_fluid_);
         row.body_x = r.body.x();
         row.plates_x = r.plates.x();
         row.budget_residual = (row.drive_x - row.body_x - row.plates_x) / row.drive_x;

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The same case on 1, 2 and 4 MPI ranks (slabs along the channel) gives the same forces to the
+# pressure solver's tolerance, the same particle counts and flow rate; a run written by 2 ranks
+# continues on 1; a blow-up on 2 ranks is reported like one on 1 rank.
+# Usage: mpi_ranks.sh ISPH INPUT
+set -u
+isph=$1
+input=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+export OMP_NUM_THREADS=1
+fail=0
+common=(time.max_steps=40 steady.enabled=.false. output.restart_interval=0 sampling.interval=0.05
+        ppe.amg_reuse_steps=7 time.sort_interval=5)
+run() {  # ranks folder [extra keys]
+  local ranks=$1 dir=$2
+  shift 2
+  if [ "$ranks" -eq 1 ]; then
+    "$isph" "$input" "${common[@]}" output.directory="$dir" "$@" >"$dir.log" 2>&1
+  else
+    mpirun -np "$ranks" --bind-to none "$isph" "$input" "${common[@]}" output.directory="$dir" "$@" \
+      >"$dir.log" 2>&1
+  fi
+}
+for ranks in 1 2 4; do
+  run "$ranks" "$work/r$ranks" || { echo "FAIL: $ranks rank(s) exited with $?"; cat "$work/r$ranks.log"; fail=1; }
+done
+[ $fail -eq 0 ] || exit 1
+grep -q "ranks: 4 slabs" "$work/r4.log" || { echo "FAIL: 4 ranks did not decompose"; fail=1; }
+for ranks in 2 4; do
+  for key in fluid edge dummy steps; do
+    a=$(grep "^$key = " "$work/r1/summary.txt"); b=$(grep "^$key = " "$work/r$ranks/summary.txt")
+    [ "$a" = "$b" ] || { echo "FAIL: $ranks ranks: '$b', 1 rank: '$a'"; fail=1; }
+  done
+  # Per row, against 1 rank: Cd, Cl and the momentum budget (body and plate forces over the drive,
+  # and its residual) to 1e-5 of Cd or of the drive, bulk velocity to 1e-9 (solver tolerance 1e-6; the ranks' partial sums
+  # and hypre's parallel coarsening differ only below that).
+  report=$(paste -d, "$work/r1/forces.csv" "$work/r$ranks/forces.csv" | awk -F, '
+    function abs(x) { return x < 0 ? -x : x }
+    NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) col[$i] = i; next }
+    { cd = abs($col["cd"]); drive = abs($col["drive_x"])
+      d[1] = abs($col["cd"] - $(n + col["cd"])) / cd
+      d[2] = abs($col["cl"] - $(n + col["cl"])) / cd
+      d[3] = abs($col["bulk_velocity"] - $(n + col["bulk_velocity"]))
+      d[4] = ("body_x" in col) ? abs($col["body_x"] - $(n + col["body_x"])) / drive : 0
+      d[5] = ("plates_x" in col) ? abs($col["plates_x"] - $(n + col["plates_x"])) / drive : 0
+      d[6] = ("budget_residual" in col) ? abs($col["budget_residual"] - $(n + col["budget_residual"])) : 0
+      for (k = 1; k <= 6; k++) if (d[k] > m[k]) m[k] = d[k]
+      rows++ }
+    END { printf "%d %.3g %.3g %.3g %.3g\n", rows, m[1], m[2], m[3], (m[4] > m[5] ? (m[4] > m[6] ? m[4] : m[6]) : (m[5] > m[6] ? m[5] : m[6])) }')
+  read -r rows max_cd max_cl max_ub max_budget <<<"$report"
+  [ "$rows" -eq 40 ] || { echo "FAIL: $ranks ranks: $rows force rows"; fail=1; }
+  summary="max |dCd|/Cd $max_cd, |dCl|/Cd $max_cl, |dU_b| $max_ub, budget forces $max_budget"
+  awk -v a="$max_cd" -v b="$max_cl" -v c="$max_ub" -v d="$max_budget" \
+    'BEGIN { exit !(a <= 1e-5 && b <= 1e-5 && c <= 1e-9 && d <= 1e-5) }' ||
+    { echo "FAIL: $ranks ranks differ from 1 rank: $summary"; fail=1; }
+  echo "$ranks ranks vs 1 over $rows steps: $summary"
+  [ -s "$work/r$ranks/fields_mean.h5" ] || { echo "FAIL: $ranks ranks wrote no averaged fields"; fail=1; }
+done
+# The 2-rank restart file holds the whole state: one rank continues it.
+run 1 "$work/cont" restart.file="$work/r2/restart.h5" time.max_steps=5 ||
+  { echo "FAIL: 1 rank could not continue the 2-rank restart"; cat "$work/cont.log"; fail=1; }
+grep -q "^steps = 5$" "$work/cont/summary.txt" 2>/dev/null || { echo "FAIL: continued run did not take 5 steps"; fail=1; }
+# A blow-up on 2 ranks: exit 3, one message, the last good state kept.
+mpirun -np 2 --bind-to none "$isph" "$input" geometry.downstream_length=7 time.cfl=1 time.visc_coeff=1 \
+  time.force_coeff=1 time.max_steps=300 output.directory="$work/blow" >"$work/blow.out" 2>"$work/blow.err"
+rc=$?
+[ $rc -eq 3 ] || { echo "FAIL: 2-rank blow-up exit status $rc, expected 3"; cat "$work/blow.err"; fail=1; }
+[ "$(grep -c "isph: error: blow-up in step" "$work/blow.err")" -eq 1 ] ||
+  { echo "FAIL: expected one blow-up message"; cat "$work/blow.err"; fail=1; }
+[ -s "$work/blow/restart_last_good.h5" ] || { echo "FAIL: no restart_last_good.h5 from 2 ranks"; fail=1; }
+[ $fail -eq 0 ] && echo "ok"
+exit $fail
