@@ -233,7 +233,7 @@ const std::vector<KeySpec>& key_table() {
                "differ by less than this"),
       real_key("steady", "t_min", &P::steady, &SteadyParams::t_min, 0.0, 0, inf, false, "time",
                "never declare steady before this time"),
-      real_key("ppe", "tolerance", &P::ppe, &PpeParams::tolerance, 1e-6, 0, 1, true, "",
+      real_key("ppe", "tolerance", &P::ppe, &PpeParams::tolerance, 1e-5, 0, 1, true, "",
                "BiCGSTAB relative residual tolerance"),
       integer_key("ppe", "max_iterations", &P::ppe, &PpeParams::max_iterations, 200, 1, 100000, "",
                   "BiCGSTAB iteration limit (reaching it stops the run)"),

@@ -222,9 +222,21 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_IJMatrix A;
   HYPRE_IJMatrixCreate(comm_, lower, upper, lower, upper, &A);
   HYPRE_IJMatrixSetObjectType(A, HYPRE_PARCSR);
+  // Exact sizes of each row's local (diagonal-block) and off-rank parts: hypre then writes the
+  // values straight into its CSR arrays, with no auxiliary row storage to grow and copy.
   std::vector<HYPRE_Int>& sizes = sizes_;
   sizes.assign(sys.row_size.begin(), sys.row_size.end());
-  HYPRE_IJMatrixSetRowSizes(A, sizes.data());
+  diag_sizes_.resize(rows);
+  offd_sizes_.resize(rows);
+#pragma omp parallel for schedule(static)
+  for (HYPRE_BigInt r = 0; r < rows; ++r) {
+    HYPRE_Int local = 0;
+    for (std::int64_t k = sys.row_offset[r]; k < sys.row_offset[r + 1]; ++k)
+      local += sys.column[k] >= lower && sys.column[k] <= upper;
+    diag_sizes_[r] = local;
+    offd_sizes_[r] = sys.row_size[r] - local;
+  }
+  HYPRE_IJMatrixSetDiagOffdSizes(A, diag_sizes_.data(), offd_sizes_.data());
   HYPRE_IJMatrixInitialize(A);
   std::vector<HYPRE_BigInt>& row_ids = row_ids_;
   std::vector<HYPRE_BigInt>& columns = columns_;

@@ -126,7 +126,7 @@ private:
   int last_iterations_ = 0;
   std::vector<double> uniform_response_;  // response to a uniform unit source (warm start)
   // Buffers handed to hypre, kept between steps.
-  std::vector<HYPRE_Int> sizes_;
+  std::vector<HYPRE_Int> sizes_, diag_sizes_, offd_sizes_;
   std::vector<HYPRE_BigInt> row_ids_, columns_;
   std::vector<double> reference_terms_;  // the reference equation, shared by every rank
   std::vector<double> guess_, ones_;

@@ -87,8 +87,10 @@ decltype(auto) with_kernel(const std::string& name, double h, Body&& body) {
 template <class K>
 void fill_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list) {
   const std::size_t pairs = list.index.size();
-#pragma omp parallel for schedule(static)
-  for (std::size_t k = 0; k < pairs; ++k) list.F[k] = kernel.F(std::sqrt(list.r2[k]));
+  const double* r2 = list.r2.data();
+  double* F = list.F.data();
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
 }
 
 }  // namespace isph

@@ -33,7 +33,8 @@ public:
       double mean_distance = 0;
       for (std::int64_t k = begin; k < end; ++k) {
         const std::int32_t b = list.index[k];
-        mean_distance += std::hypot(box.wrap_dx(s.x[a] - s.x[b]), box.wrap_dy(s.y[a] - s.y[b]));
+        const double dx = box.wrap_dx(s.x[a] - s.x[b]), dy = box.wrap_dy(s.y[a] - s.y[b]);
+        mean_distance += std::sqrt(dx * dx + dy * dy);  // not std::hypot: 10x slower, no gain here
       }
       mean_distance /= static_cast<double>(end - begin);
       double sx = 0, sy = 0;

@@ -11,7 +11,7 @@ trap 'rm -rf "$work"' EXIT
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 export OMP_NUM_THREADS=1
 fail=0
-common=(time.max_steps=40 steady.enabled=.false. output.restart_interval=0 sampling.interval=0.05
+common=(time.max_steps=40 steady.enabled=.false. output.restart_interval=0 sampling.interval=0.05 ppe.tolerance=1e-6
         ppe.amg_reuse_steps=7 time.sort_interval=5)
 run() {  # ranks folder [extra keys]
   local ranks=$1 dir=$2
@@ -33,9 +33,10 @@ for ranks in 2 4; do
     a=$(grep "^$key = " "$work/r1/summary.txt"); b=$(grep "^$key = " "$work/r$ranks/summary.txt")
     [ "$a" = "$b" ] || { echo "FAIL: $ranks ranks: '$b', 1 rank: '$a'"; fail=1; }
   done
-  # Per row, against 1 rank: Cd, Cl and the momentum budget (body and plate forces over the drive,
-  # and its residual) to 1e-5 of Cd or of the drive, bulk velocity to 1e-9 (solver tolerance 1e-6; the ranks' partial sums
-  # and hypre's parallel coarsening differ only below that).
+  # Per row, against 1 rank: Cd, Cl and the momentum budget (body and plate forces over the
+  # drive, and its residual) to 1e-5 of Cd or of the drive, bulk velocity to 1e-9. The solver
+  # tolerance is set to 1e-6 here: the ranks' partial sums and hypre's parallel coarsening
+  # change the solution only at that level (measured below 1e-6 over 40 steps).
   report=$(paste -d, "$work/r1/forces.csv" "$work/r$ranks/forces.csv" | awk -F, '
     function abs(x) { return x < 0 ? -x : x }
     NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) col[$i] = i; next }
