@@ -105,7 +105,7 @@ def plot(rows, path):
         if not ref:
             continue
         for r in sorted(base, key=lambda r: (r["ranks"], r["threads"])):
-            labels.append(f"{case}\n{r['config']}")
+            labels.append(case.replace("_re", " Re ") + "\n" + r["config"])
             speeds.append(ref["ms_per_step"] / r["ms_per_step"])
     right.bar(range(len(speeds)), speeds, color="tab:blue")
     right.set_xticks(range(len(speeds)))

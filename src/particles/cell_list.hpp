@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "util/memory.hpp"
+
 namespace isph {
 
 /// The computational box: periodic in x on [x_min, x_min + length_x); y periodic only if asked.
@@ -62,6 +64,7 @@ struct NeighbourList {
   std::vector<double> dx, dy, r2, F;
   std::vector<std::int32_t> row_count;  // scratch of the build, kept to avoid reallocation
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
+  std::size_t held_bytes() const { return isph::held_bytes(offset, index, dx, dy, r2, F, row_count); }
 };
 
 /// Finds all pairs closer than `radius` (excluding self) using a binned cell list, for the

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "util/memory.hpp"
+
 namespace isph {
 
 void ParticleStore::resize(std::size_t n) {
@@ -48,6 +50,11 @@ void ParticleStore::refresh_owner_indices() {
   for (std::size_t i = 0; i < size(); ++i) index_of_id[id[i]] = static_cast<std::int32_t>(i);
   for (std::size_t i = 0; i < size(); ++i)
     owner[i] = owner_id[i] < 0 || owner_id[i] > largest ? -1 : index_of_id[owner_id[i]];
+}
+
+std::size_t ParticleStore::held_bytes() const {
+  return isph::held_bytes(x, y, u, v, p, normal_x, normal_y, id, owner_id) +
+         isph::held_bytes(kind, wall, owner, index_of_id);
 }
 
 std::size_t ParticleStore::count(Kind k) const {

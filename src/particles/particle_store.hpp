@@ -34,6 +34,7 @@ struct ParticleStore {
   /// not in this store (it is always there for a dummy, see parallel/domain_decomposition.hpp).
   void refresh_owner_indices();
   std::size_t count(Kind k) const;
+  std::size_t held_bytes() const;  // memory of the arrays (capacity)
 };
 
 }  // namespace isph

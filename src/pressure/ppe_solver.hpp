@@ -20,6 +20,7 @@
 #include "input/parameters.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
+#include "util/memory.hpp"
 
 namespace isph {
 
@@ -57,6 +58,10 @@ struct PressureSystem {
   std::vector<std::int32_t> wide_column;
   std::vector<double> wide_value;
   std::size_t rows() const { return row_particle.size(); }
+  std::size_t held_bytes() const {
+    return isph::held_bytes(row_of_id, row_particle, column_of, row_size, row_offset, column, value,
+                            rhs, reference_equation, capacity, wide_column, wide_value);
+  }
 };
 
 /// Numbers the unknowns: the owned (first `owned`) fluid and edge particles. With `renumber`
@@ -110,6 +115,11 @@ public:
   /// Solves the system; `pressure` (one entry per unknown) is the initial guess on entry
   /// (warm start from the last step) and the solution on exit.
   SolveStats solve(const PressureSystem& system, std::vector<double>& pressure);
+  /// Memory of the buffers handed to hypre (hypre's own matrices and hierarchy not included).
+  std::size_t held_bytes() const {
+    return isph::held_bytes(sizes_, diag_sizes_, offd_sizes_, row_ids_, columns_, guess_, ones_,
+                            uniform_response_, reference_terms_);
+  }
 
 private:
   struct Hypre;  // hypre objects (matrices, vectors, solvers) kept between steps

@@ -477,6 +477,13 @@ int Simulation::run() {
   }
   const double elapsed = decomposition_.max(omp_get_wtime() - start);
   const double memory_mib = decomposition_.sum(peak_memory_mib());
+  // What the solver's own arrays hold (all ranks); the rest of the peak is hypre's matrices
+  // and AMG hierarchy, MPI and the libraries, and the per-particle work arrays of the step.
+  const double mib = 1.0 / (1024.0 * 1024.0);
+  const double particles_mib = decomposition_.sum(mib * static_cast<double>(particles_.held_bytes() + before_step_.held_bytes()));
+  const double neighbours_mib = decomposition_.sum(mib * static_cast<double>(neighbours_.held_bytes()));
+  const double ppe_arrays_mib = decomposition_.sum(
+      mib * static_cast<double>(pressure_system_.held_bytes() + pressure_solver_.held_bytes()));
   for (double& s : times_.seconds) s = decomposition_.max(s);
   const std::size_t total_particles = global_fluid_ + global_edge_ + global_dummy_;
   const SteadySample mean = steady_.latest_window_mean();
@@ -495,7 +502,9 @@ int Simulation::run() {
           << "\nbody_force = " << report_.body_force << "\nbulk_velocity = " << report_.bulk_velocity
           << "\nwall_seconds = " << elapsed << "\nranks = " << decomposition_.ranks()
           << "\nthreads = " << omp_get_max_threads()
-          << "\npeak_memory_mib = " << memory_mib;
+          << "\npeak_memory_mib = " << memory_mib << "\nmemory_mib_particles = " << particles_mib
+          << "\nmemory_mib_neighbour_list = " << neighbours_mib
+          << "\nmemory_mib_ppe_arrays = " << ppe_arrays_mib;
   for (int s = 0; s < static_cast<int>(Stage::count); ++s)
     summary << "\nseconds_per_step_" << stage_names[s] << " = "
             << times_.seconds[s] / std::max<std::int64_t>(steps, 1);
