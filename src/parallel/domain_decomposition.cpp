@@ -69,6 +69,7 @@ DomainDecomposition::DomainDecomposition(MPI_Comm comm, const DomainBox& box, do
                                   "kernel supports along the channel: use fewer ranks");
   send_index_.resize(ranks_);
   send_buffer_.resize(ranks_);
+  for (auto& c : counts_) c.assign(ranks_, 0);
 }
 
 std::pair<double, double> DomainDecomposition::slab(int r) const {
@@ -102,11 +103,15 @@ void DomainDecomposition::drop_ghosts(ParticleStore& s) const {
 }
 
 void DomainDecomposition::exchange(const std::vector<std::vector<double>>& send,
-                                   std::vector<double>& received, int record) const {
-  std::vector<int> send_counts(ranks_), recv_counts(ranks_), send_displ(ranks_), recv_displ(ranks_);
+                                   std::vector<double>& received, int record) {
+  std::vector<int>& send_counts = counts_[0];
+  std::vector<int>& recv_counts = counts_[1];
+  std::vector<int>& send_displ = counts_[2];
+  std::vector<int>& recv_displ = counts_[3];
   for (int q = 0; q < ranks_; ++q) send_counts[q] = static_cast<int>(send[q].size());
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
-  std::vector<double> flat;
+  std::vector<double>& flat = send_flat_;
+  flat.clear();
   int total_send = 0, total_recv = 0;
   for (int q = 0; q < ranks_; ++q) {
     send_displ[q] = total_send;
@@ -155,7 +160,8 @@ void DomainDecomposition::exchange_ghosts(ParticleStore& s, std::vector<std::int
     extent[0] = std::min(extent[0], d);
     extent[1] = std::max(extent[1], d);
   }
-  std::vector<double> extents(2 * ranks_);
+  std::vector<double>& extents = extents_;
+  extents.resize(2 * ranks_);
   MPI_Allgather(extent, 2, MPI_DOUBLE, extents.data(), 2, MPI_DOUBLE, comm_);
   stamp_.assign(owned_, -1);
   for (int q = 0; q < ranks_; ++q) {

@@ -78,7 +78,7 @@ private:
   int slab_of(double x) const;
   int home_rank(const ParticleStore& s, std::size_t a) const;
   void exchange(const std::vector<std::vector<double>>& send, std::vector<double>& received,
-                int record) const;
+                int record);
 
   MPI_Comm comm_;
   int rank_ = 0, ranks_ = 1;
@@ -89,7 +89,8 @@ private:
   std::vector<std::vector<std::int32_t>> send_index_;  // ghosts sent to each rank (owned indices)
   // Buffers kept between steps.
   std::vector<std::vector<double>> send_buffer_;
-  std::vector<double> recv_buffer_;
+  std::vector<double> recv_buffer_, send_flat_, extents_;
+  std::vector<int> counts_[4];  // send / receive counts and displacements of exchange()
   std::vector<std::int32_t> stamp_;
   ParticleStore gathered_;
 };
