@@ -200,11 +200,14 @@ const std::vector<KeySpec>& key_table() {
       real_key("scheme", "eta2_factor", &P::scheme, &SchemeParams::eta2_factor, 0.01, 0, 1, true,
                "", "eta^2 = eta2_factor h^2 in the viscous and Laplacian denominators"),
       string_key("scheme", "shifting", &P::scheme, &SchemeParams::shifting, "none",
-                 {"none", "xu2009"},
-                 "particle shifting after the move: none (the paper) or Xu, Stansby & Laurence "
-                 "(2009)"),
+                 {"none", "xu2009", "lind2012"},
+                 "particle shifting after the move: none (the paper), Xu, Stansby & Laurence "
+                 "(2009) or the Fickian law of Lind et al. (2012)"),
       real_key("scheme", "shifting_coefficient", &P::scheme, &SchemeParams::shifting_coefficient,
                0.04, 0, 1, false, "", "C in Xu et al. (2009) Eq. 23 (they use 0.01-0.1)"),
+      real_key("scheme", "fickian_coefficient", &P::scheme, &SchemeParams::fickian_coefficient,
+               6.0, 0, 100, false, "",
+               "A in the Fickian shift D = A h |u| dt (Skillen et al. 2013 use 1-6)"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
                "end time (the paper runs to 520)"),
       real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",

@@ -37,6 +37,7 @@ struct SchemeParams {
   double eta2_factor;         // eta^2 = eta2_factor h^2
   std::string shifting;       // 'none' (paper) or 'xu2009'
   double shifting_coefficient;  // C of Xu et al. (2009)
+  double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
 };
 
 struct TimeParams {

@@ -107,11 +107,12 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
   list.offset[0] = 0;
   for (std::size_t a = 0; a < n; ++a) list.offset[a + 1] = list.offset[a] + count[a];
   const std::size_t pairs = list.offset[n];
-  list.index.resize(pairs);
-  list.dx.resize(pairs);
-  list.dy.resize(pairs);
-  list.r2.resize(pairs);
-  list.F.assign(pairs, 0.0);
+  resize_with_headroom(list.index, pairs);
+  resize_with_headroom(list.dx, pairs);
+  resize_with_headroom(list.dy, pairs);
+  resize_with_headroom(list.r2, pairs);
+  resize_with_headroom(list.F, pairs);
+  std::fill(list.F.begin(), list.F.end(), 0.0);
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     std::int64_t k = list.offset[a];

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "sph/operators.hpp"
@@ -76,8 +77,8 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   }
   std::vector<std::int32_t>& column = sys.wide_column;
   std::vector<double>& value = sys.wide_value;
-  column.resize(capacity[rows]);
-  value.resize(capacity[rows]);
+  resize_with_headroom(column, capacity[rows]);
+  resize_with_headroom(value, capacity[rows]);
   sys.row_size.resize(rows);
   sys.rhs.resize(rows);
 #pragma omp parallel
@@ -127,8 +128,8 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   sys.row_offset.resize(rows + 1);
   sys.row_offset[0] = 0;
   for (std::size_t r = 0; r < rows; ++r) sys.row_offset[r + 1] = sys.row_offset[r] + sys.row_size[r];
-  sys.column.resize(sys.row_offset[rows]);
-  sys.value.resize(sys.row_offset[rows]);
+  resize_with_headroom(sys.column, sys.row_offset[rows]);
+  resize_with_headroom(sys.value, sys.row_offset[rows]);
 #pragma omp parallel for schedule(static)
   for (std::size_t r = 0; r < rows; ++r) {
     std::copy_n(column.begin() + capacity[r], sys.row_size[r], sys.column.begin() + sys.row_offset[r]);
@@ -239,12 +240,19 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   HYPRE_IJMatrixSetDiagOffdSizes(A, diag_sizes_.data(), offd_sizes_.data());
   HYPRE_IJMatrixInitialize(A);
   std::vector<HYPRE_BigInt>& row_ids = row_ids_;
-  std::vector<HYPRE_BigInt>& columns = columns_;
   row_ids.resize(rows);
-  columns.assign(sys.column.begin(), sys.column.end());  // HYPRE_BigInt may be wider
   for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids[r] = lower + r;
-  HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(),
-                          columns.data(), sys.value.data());
+  // The columns go to hypre as they are when its index type is ours (Debian: 32-bit), else as
+  // a widened copy.
+  const HYPRE_BigInt* columns = nullptr;
+  if constexpr (std::is_same_v<HYPRE_BigInt, std::int32_t>) {
+    columns = sys.column.data();
+  } else {
+    columns_.assign(sys.column.begin(), sys.column.end());
+    columns = columns_.data();
+  }
+  HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(), columns,
+                          sys.value.data());
   HYPRE_IJMatrixAssemble(A);
   HYPRE_ParCSRMatrix parcsr_A;
   HYPRE_IJMatrixGetObject(A, reinterpret_cast<void**>(&parcsr_A));

@@ -67,6 +67,7 @@ struct WendlandC2 {
 /// A kernel bound to a smoothing length, for evaluation outside the hot loops.
 template <class K>
 struct ScaledKernel {
+  using kernel_type = K;
   double h;
   double radius() const { return K::support * h; }
   double W(double r) const { return K::f(r / h) / (h * h); }

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sph/kernels.hpp"
+
 namespace isph {
 
 namespace {
@@ -14,16 +16,64 @@ public:
   void shift(const NeighbourList&, const DomainBox&, double, double, double, ParticleStore&) override {}
 };
 
-class XuShifting final : public ParticleShifting {
+// What every shifting law shares: a displacement dr_a per fluid particle (the law), then the
+// velocity carried to the shifted position, u_a += (dr_a . grad) u_a with
+// grad u = sum_b V u_ba grad_a W_ab (Xu et al. 2009 Eq. 24), then the move.
+class ShiftingLaw : public ParticleShifting {
 public:
-  explicit XuShifting(double c) : c_(c) {}
   void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-             double volume, ParticleStore& s) override {
+             double volume, ParticleStore& s) final {
     const std::size_t n = list.rows();
     shift_x_.assign(n, 0.0);
     shift_y_.assign(n, 0.0);
     velocity_x_.resize(n);
     velocity_y_.resize(n);
+    displacement(list, box, max_speed, dt, volume, s);
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (s.kind[a] != Kind::fluid) continue;
+      double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        const double wx = volume * list.F[k] * list.dx[k], wy = volume * list.F[k] * list.dy[k];
+        dudx += (s.u[b] - s.u[a]) * wx;
+        dudy += (s.u[b] - s.u[a]) * wy;
+        dvdx += (s.v[b] - s.v[a]) * wx;
+        dvdy += (s.v[b] - s.v[a]) * wy;
+      }
+      velocity_x_[a] = s.u[a] + shift_x_[a] * dudx + shift_y_[a] * dudy;
+      velocity_y_[a] = s.v[a] + shift_x_[a] * dvdx + shift_y_[a] * dvdy;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (s.kind[a] != Kind::fluid) continue;
+      s.x[a] = box.wrap_x(s.x[a] + shift_x_[a]);
+      s.y[a] += shift_y_[a];
+      s.u[a] = velocity_x_[a];
+      s.v[a] = velocity_y_[a];
+    }
+  }
+
+protected:
+  /// Fills shift_x_, shift_y_ for the fluid rows of `list` (positions as moved this step).
+  virtual void displacement(const NeighbourList& list, const DomainBox& box, double max_speed,
+                            double dt, double volume, const ParticleStore& s) = 0;
+  std::vector<double> shift_x_, shift_y_;
+
+private:
+  std::vector<double> velocity_x_, velocity_y_;
+};
+
+// Xu, Stansby & Laurence (2009) Eq. 23: dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,
+// alpha = max|u| dt, rbar_a the mean neighbour distance. Distances from the moved positions.
+class XuShifting final : public ShiftingLaw {
+public:
+  explicit XuShifting(double c) : c_(c) {}
+
+private:
+  void displacement(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
+                    double, const ParticleStore& s) override {
+    const std::size_t n = list.rows();
     const double alpha = max_speed * dt;
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
@@ -50,44 +100,63 @@ public:
       shift_x_[a] = c_ * alpha * sx;
       shift_y_[a] = c_ * alpha * sy;
     }
-    // Velocity carried to the shifted position, (dr . grad) u with grad u = sum V u_ba grad W.
+  }
+
+  double c_;
+};
+
+// Fickian shifting of Lind, Xu, Stansby & Rogers (2012): particles diffuse down the gradient
+// of the particle concentration C_a = sum_b V W_ab, dr_a = -D grad C_a with
+// grad C_a = sum_b V (1 + R (W_ab / W(dr))^n) grad_a W_ab (R = 0.2, n = 4: their
+// anti-clumping term), and the velocity-scaled coefficient D = A h |u_a| dt (Skillen et al.
+// 2013), so the shift is a fraction of the distance a particle travels in the step. Wall
+// particles are neighbours with full weight: the dummy layers complete the support at a wall,
+// so C has no wall deficit and fluid is not drawn into (or pushed off) the wall. Pairs and
+// kernel weights from this step's list, i.e. from the positions before the move.
+template <class K>
+class FickianShifting final : public ShiftingLaw {
+public:
+  FickianShifting(double a, double h, double dr) : a_(a), kernel_{h}, w_dr_(kernel_.W(dr)) {}
+
+private:
+  void displacement(const NeighbourList& list, const DomainBox&, double, double dt, double volume,
+                    const ParticleStore& s) override {
+    constexpr double R = 0.2;
+    const std::size_t n = list.rows();
+    const double h = kernel_.h;
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       if (s.kind[a] != Kind::fluid) continue;
-      double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
+      double gx = 0, gy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-        const std::int32_t b = list.index[k];
-        const double wx = volume * list.F[k] * list.dx[k], wy = volume * list.F[k] * list.dy[k];
-        dudx += (s.u[b] - s.u[a]) * wx;
-        dudy += (s.u[b] - s.u[a]) * wy;
-        dvdx += (s.v[b] - s.v[a]) * wx;
-        dvdy += (s.v[b] - s.v[a]) * wy;
+        const double ratio = kernel_.W(std::sqrt(list.r2[k])) / w_dr_;
+        const double ratio2 = ratio * ratio;
+        const double w = volume * (1 + R * ratio2 * ratio2) * list.F[k];
+        gx += w * list.dx[k];
+        gy += w * list.dy[k];
       }
-      velocity_x_[a] = s.u[a] + shift_x_[a] * dudx + shift_y_[a] * dudy;
-      velocity_y_[a] = s.v[a] + shift_x_[a] * dvdx + shift_y_[a] * dvdy;
-    }
-#pragma omp parallel for schedule(static)
-    for (std::size_t a = 0; a < n; ++a) {
-      if (s.kind[a] != Kind::fluid) continue;
-      s.x[a] = box.wrap_x(s.x[a] + shift_x_[a]);
-      s.y[a] += shift_y_[a];
-      s.u[a] = velocity_x_[a];
-      s.v[a] = velocity_y_[a];
+      const double D = a_ * h * std::sqrt(s.u[a] * s.u[a] + s.v[a] * s.v[a]) * dt;
+      shift_x_[a] = -D * gx;
+      shift_y_[a] = -D * gy;
     }
   }
 
-private:
-  double c_;
-  std::vector<double> shift_x_, shift_y_;
-  std::vector<double> velocity_x_, velocity_y_;
+  double a_;
+  ScaledKernel<K> kernel_;
+  double w_dr_;
 };
 
 }  // namespace
 
-std::unique_ptr<ParticleShifting> make_shifting(const std::string& name, double coefficient) {
-  if (name == "none") return std::make_unique<NoShifting>();
-  if (name == "xu2009") return std::make_unique<XuShifting>(coefficient);
-  throw std::invalid_argument("unknown shifting '" + name + "'");
+std::unique_ptr<ParticleShifting> make_shifting(const ShiftingChoice& c) {
+  if (c.law == "none") return std::make_unique<NoShifting>();
+  if (c.law == "xu2009") return std::make_unique<XuShifting>(c.xu_coefficient);
+  if (c.law == "lind2012")
+    return with_kernel(c.kernel, c.h, [&](auto kernel) -> std::unique_ptr<ParticleShifting> {
+      using K = typename decltype(kernel)::kernel_type;
+      return std::make_unique<FickianShifting<K>>(c.fickian_coefficient, c.h, c.dr);
+    });
+  throw std::invalid_argument("unknown shifting '" + c.law + "'");
 }
 
 }  // namespace isph

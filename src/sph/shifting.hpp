@@ -2,10 +2,13 @@
 // the distribution stays near-uniform. Pure projection ISPH (the paper's scheme) only keeps the
 // velocity divergence-free, not the particle spacing: at a stagnation point the incoming column
 // of particles compresses (to well under dr in front of the cylinder by t = 1) and is pushed
-// through the wall (run/scheme_variants shows the resulting blow-ups). Xu, Stansby & Laurence (2009), J. Comput. Phys. 228, Eq. (23):
-//   dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,  alpha = max|u| dt,  rbar_a the mean
-//   neighbour distance, n_ab = r_ab / r_ab,
-// then u_a += (dr_a . grad) u_a (their Eq. 24, first-order Taylor correction).
+// through the wall (run/scheme_variants shows the resulting blow-ups). Two laws (sph/shifting.cpp):
+//   Xu, Stansby & Laurence (2009), J. Comput. Phys. 228, Eq. (23):
+//     dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,  alpha = max|u| dt,  rbar_a the mean
+//     neighbour distance, n_ab = r_ab / r_ab;
+//   Fickian, Lind et al. (2012), J. Comput. Phys. 231: dr_a = -D grad C_a, C the particle
+//     concentration, D = A h |u_a| dt;
+// then u_a += (dr_a . grad) u_a (Xu et al. Eq. 24, first-order Taylor correction).
 // Wall particles are neighbours but are not shifted, so they also push fluid off the walls.
 #pragma once
 #include <memory>
@@ -27,7 +30,14 @@ public:
                      double volume, ParticleStore& particles) = 0;
 };
 
-/// 'none' (the paper) or 'xu2009' with coefficient C.
-std::unique_ptr<ParticleShifting> make_shifting(const std::string& name, double coefficient);
+/// Which law and its constants (scheme group of the namelist).
+struct ShiftingChoice {
+  std::string law = "none";        // 'none' (the paper), 'xu2009' or 'lind2012'
+  double xu_coefficient = 0.04;    // C of Xu et al. (2009) Eq. 23
+  double fickian_coefficient = 6;  // A in D = A h |u| dt (Fickian law)
+  std::string kernel = "quintic";  // the run's kernel, h [length] and dr [length] (Fickian law)
+  double h = 1, dr = 1;
+};
+std::unique_ptr<ParticleShifting> make_shifting(const ShiftingChoice& choice);
 
 }  // namespace isph

@@ -48,7 +48,9 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
                                  params.scheme.eta2_factor * params.smoothing_length() *
                                      params.smoothing_length())),
       wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
-      shifting_(make_shifting(params.scheme.shifting, params.scheme.shifting_coefficient)),
+      shifting_(make_shifting({params.scheme.shifting, params.scheme.shifting_coefficient,
+                               params.scheme.fickian_coefficient, params.scheme.kernel,
+                               params.smoothing_length(), params.geometry.dr})),
       pressure_solver_(comm, params.ppe),
       flow_control_(params.physics.bulk_velocity,
                     fluid_fraction(channel_.particles, params.geometry.dr * params.geometry.dr,

@@ -1,6 +1,7 @@
-// Particle shifting (Xu, Stansby & Laurence 2009): no shift on a perfect lattice, and on a
-// perturbed lattice the shift makes the particle distribution more uniform (smaller spread of
-// the kernel sum), moves no wall particle and keeps a uniform velocity field unchanged.
+// Particle shifting (Xu, Stansby & Laurence 2009; the Fickian law of Lind et al. 2012): no
+// shift on a perfect lattice, and on a perturbed lattice the shift makes the particle
+// distribution more uniform (smaller spread of the kernel sum) and keeps a uniform velocity
+// field unchanged.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,12 +30,25 @@ double kernel_sum_spread(const ParticleStore& s, const DomainBox& box, double h)
   }
   return hi - lo;
 }
+
+std::unique_ptr<ParticleShifting> law(const std::string& name, const PeriodicLattice& L) {
+  ShiftingChoice c;
+  c.law = name;
+  c.h = L.h;
+  c.dr = L.dr;
+  return make_shifting(c);
+}
+
+class Laws : public ::testing::TestWithParam<const char*> {};
 }  // namespace
 
-TEST(Shifting, PerfectLatticeIsNotShifted) {
+INSTANTIATE_TEST_SUITE_P(Shifting, Laws, ::testing::Values("xu2009", "lind2012"));
+
+TEST_P(Laws, PerfectLatticeIsNotShifted) {
   PeriodicLattice L(30, 1.3);
+  for (double& u : L.particles.u) u = 1.0;
   const auto x0 = L.particles.x, y0 = L.particles.y;
-  auto shifting = make_shifting("xu2009", 0.04);
+  auto shifting = law(GetParam(), L);
   shifting->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
   for (std::size_t a = 0; a < L.size(); ++a) {
     EXPECT_NEAR(L.particles.x[a], x0[a], 1e-12);
@@ -42,7 +56,7 @@ TEST(Shifting, PerfectLatticeIsNotShifted) {
   }
 }
 
-TEST(Shifting, MakesAPerturbedDistributionMoreUniform) {
+TEST_P(Laws, MakesAPerturbedDistributionMoreUniform) {
   PeriodicLattice L(30, 1.3);
   auto& s = L.particles;
   std::mt19937 rng(3);
@@ -53,7 +67,7 @@ TEST(Shifting, MakesAPerturbedDistributionMoreUniform) {
     s.u[a] = 1.0;  // uniform flow: the Taylor correction must leave it unchanged
   }
   const double before = kernel_sum_spread(s, L.box, L.h);
-  auto shifting = make_shifting("xu2009", 0.04);
+  auto shifting = law(GetParam(), L);
   for (int pass = 0; pass < 20; ++pass) {
     ScaledKernel<QuinticSpline> k{L.h};
     CellList cells(L.box, k.radius());
@@ -72,6 +86,6 @@ TEST(Shifting, NoneLeavesParticlesAlone) {
   PeriodicLattice L(20, 1.3);
   L.particles.x[5] += 0.3 * L.dr;
   const auto x0 = L.particles.x;
-  make_shifting("none", 0.04)->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
+  law("none", L)->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
   EXPECT_EQ(L.particles.x, x0);
 }
