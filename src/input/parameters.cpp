@@ -268,6 +268,10 @@ const std::vector<KeySpec>& key_table() {
                inf, false, "time", "time between restart files (0: only at the end)"),
       real_key("output", "progress_interval", &P::output, &OutputParams::progress_interval, 15.0, 0,
                inf, true, "s", "wall seconds between progress lines on stderr"),
+      integer_key("output", "quality_interval", &P::output, &OutputParams::quality_interval, 10, 0,
+                  1e9, "steps",
+                  "steps between rows of quality.csv: kernel-sum spread, closest spacing, "
+                  "divergence of the corrected velocity (0: none)"),
       logical_key("output", "momentum_budget", &P::output, &OutputParams::momentum_budget, true,
                   "report the global momentum budget (driving force vs wall forces)"),
       real_key("stability", "max_speed_factor", &P::stability, &StabilityParams::max_speed_factor,

@@ -79,6 +79,7 @@ struct OutputParams {
   double restart_interval;   // time units, 0 = only at the end
   double progress_interval;  // wall seconds between progress lines
   bool momentum_budget;      // also report the global momentum budget
+  int quality_interval;      // steps between rows of quality.csv (0: none)
 };
 
 struct StabilityParams {

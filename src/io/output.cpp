@@ -29,6 +29,13 @@ RunOutput::RunOutput(const Parameters& params, bool writer)
              "ppe_iterations,ppe_residual,wall_seconds";
   if (budget_) forces_ << ",drive_x,body_x,plates_x,budget_residual";
   forces_ << "\n" << std::setprecision(10);
+  if (params.output.quality_interval > 0) {
+    quality_.open(dir_ + "/quality.csv.part", std::ios::trunc);
+    if (!quality_) throw std::runtime_error("cannot write " + dir_ + "/quality.csv.part");
+    quality_ << "step,t,kernel_sum_min,kernel_sum_max,kernel_sum_rms,min_spacing,divergence_rms,"
+                "divergence_max\n"
+             << std::setprecision(8);
+  }
 }
 
 RunOutput::~RunOutput() {
@@ -44,6 +51,13 @@ void RunOutput::force_row(const ForceRow& r) {
   if (budget_)
     forces_ << ',' << r.drive_x << ',' << r.body_x << ',' << r.plates_x << ',' << r.budget_residual;
   forces_ << '\n';
+}
+
+void RunOutput::quality_row(std::int64_t step, double t, const std::array<double, 6>& values) {
+  if (!writer_) return;
+  quality_ << step << ',' << t;
+  for (double v : values) quality_ << ',' << v;
+  quality_ << '\n';
 }
 
 void RunOutput::snapshot(const ParticleStore& s, double time, std::int64_t index) {
@@ -120,6 +134,11 @@ void RunOutput::finish(const std::string& status, const std::string& summary) {
   forces_.close();
   if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");
   std::filesystem::rename(dir_ + "/forces.csv.part", dir_ + "/forces.csv");
+  if (quality_.is_open()) {
+    quality_.close();
+    if (!quality_) throw std::runtime_error("cannot write " + dir_ + "/quality.csv.part");
+    std::filesystem::rename(dir_ + "/quality.csv.part", dir_ + "/quality.csv");
+  }
   write_text_atomically(dir_ + "/summary.txt", summary);
   write_text_atomically(dir_ + "/status.txt", status + "\n");
   finished_ = true;

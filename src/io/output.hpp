@@ -6,6 +6,7 @@
 //   fields_mean.h5   time-averaged grid fields (sampling.interval > 0), fields_mean.xmf
 //   status.txt       how the run ended; summary.txt the final numbers (key = value)
 #pragma once
+#include <array>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -30,6 +31,9 @@ public:
   RunOutput(const Parameters& params, bool writer);
   ~RunOutput();
   void force_row(const ForceRow& row);
+  /// One row of quality.csv: kernel_sum_min, kernel_sum_max, kernel_sum_rms, min_spacing,
+  /// divergence_rms, divergence_max (time/simulation.hpp, QualityReport).
+  void quality_row(std::int64_t step, double t, const std::array<double, 6>& values);
   void snapshot(const ParticleStore& particles, double time, std::int64_t index);
   void restart(const RestartState& state, const std::string& name = "restart.h5");
   void averaged_fields(const SamplingGrid& grid, const AveragedFields& fields);
@@ -42,7 +46,7 @@ private:
   std::string dir_;
   bool writer_;
   bool budget_;
-  std::ofstream forces_;
+  std::ofstream forces_, quality_;
   struct SnapshotEntry {
     std::string file;
     double time;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "diagnostics/health.hpp"
+#include "diagnostics/quality.hpp"
 #include "io/output.hpp"
 #include "sph/kernels.hpp"
 #include "util/parallel.hpp"
@@ -166,6 +167,7 @@ std::optional<std::string> Simulation::step() {
   }
   measure_forces();
   correct_velocity();
+  measure_quality();
   move_particles();
   shift_particles();
   time_ += dt_;
@@ -346,6 +348,31 @@ void Simulation::correct_velocity() {
   max_acceleration_ = decomposition_.max(max_acceleration);
 }
 
+void Simulation::measure_quality() {
+  const int every = params_.output.quality_interval;
+  report_.quality = {};
+  if (every <= 0 || (step_ + 1) % every != 0) return;
+  ScopedStage timer(times_, Stage::operators);
+  decomposition_.update_ghosts({&particles_.u, &particles_.v});
+  velocity_divergence(neighbours_, particles_.u, particles_.v, volume_, corrected_divergence_);
+  QualityTotals q = with_kernel(params_.scheme.kernel, h_, [&](auto kernel) {
+    return isph::measure_quality(neighbours_, particles_, corrected_divergence_, volume_, kernel.W(0),
+                           [&](double r) { return kernel.W(r); });
+  });
+  double sums[4] = {q.fluid, q.kernel_sum, q.kernel_sum2, q.divergence2};
+  decomposition_.sum(sums, 4);
+  const double n = std::max(sums[0], 1.0), mean = sums[1] / n;
+  const double scale = h_ / params_.physics.bulk_velocity;
+  QualityReport& r = report_.quality;
+  r.measured = true;
+  r.kernel_sum_min = decomposition_.min(q.kernel_sum_min);
+  r.kernel_sum_max = decomposition_.max(q.kernel_sum_max);
+  r.kernel_sum_rms = std::sqrt(std::max(sums[2] / n - mean * mean, 0.0));
+  r.min_spacing = std::sqrt(decomposition_.min(q.min_spacing2)) / params_.geometry.dr;
+  r.divergence_rms = std::sqrt(sums[3] / n) * scale;
+  r.divergence_max = decomposition_.max(q.divergence_max) * scale;
+}
+
 void Simulation::move_particles() {
   const std::size_t owned = decomposition_.owned();
 #pragma omp parallel for schedule(static)
@@ -450,6 +477,12 @@ int Simulation::run() {
         row.budget_residual = (row.drive_x - row.body_x - row.plates_x) / row.drive_x;
       }
       out.force_row(row);
+    }
+    if (r.quality.measured) {
+      ScopedStage timer(times_, Stage::io);
+      const QualityReport& q = r.quality;
+      out.quality_row(step_, time_, {q.kernel_sum_min, q.kernel_sum_max, q.kernel_sum_rms,
+                                     q.min_spacing, q.divergence_rms, q.divergence_max});
     }
     write_snapshot_if_due();
     if (params_.output.restart_interval > 0 && time_ >= next_restart_time_) {

@@ -27,6 +27,14 @@
 namespace isph {
 
 /// What one step measured (the forces are those of the fluid on the body).
+/// Distribution quality and divergence error (diagnostics/quality.hpp), when measured.
+struct QualityReport {
+  bool measured = false;
+  double kernel_sum_min = 0, kernel_sum_max = 0, kernel_sum_rms = 0;  // rms deviation from the mean
+  double min_spacing = 0;                     // over dr
+  double divergence_rms = 0, divergence_max = 0;  // |div u| h / U0
+};
+
 struct StepReport {
   double t = 0, dt = 0;
   WallForce body, plates;        // integrator's pair forces (pressure level as solved)
@@ -35,6 +43,7 @@ struct StepReport {
   double bulk_velocity = 0;      // U_b = Q/H after the step
   double max_speed = 0;
   SolveStats ppe;
+  QualityReport quality;
 };
 
 /// How a run ended.
@@ -86,6 +95,7 @@ private:
   void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
+  void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
   void move_particles();    // Eq. 9, periodic wrap in x
   void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
 
@@ -125,7 +135,7 @@ private:
   // Work arrays of the step.
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
-  std::vector<double> unknown_pressure_, dummy_offset_;
+  std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
   ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)
   StepReport report_;
 };
