@@ -1,0 +1,147 @@
+#!/usr/bin/python3
+"""Error against run time: |Cd - Cd_ref| and |Lr - Lr_ref| of finished steady runs against their
+wall-clock time, per scheme and resolution, with the Pareto front (no other run both faster and
+more accurate) marked.
+
+usage: error_vs_time.py OUT_DIR RUN_DIR [RUN_DIR ...]
+Each RUN_DIR holds a finished run (summary.txt, parameters.nml) and its post-processing
+(force_stats.txt from isph-forces, recirculation.txt from isph-recirculation), and a file
+`label.txt` with three lines: case (circle_re20 | square_re20), scheme label, dr/D.
+Writes OUT_DIR/error_vs_time.{md,csv,png} atomically and prints the table. A run that did not
+finish is listed as such, never with numbers.
+"""
+import csv
+import io
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+# Grid-converged finite-volume values of this geometry, given in issue 5 (not computed here):
+# periodic channel 5 D high, body centred, constant bulk velocity U0, L_D = 28 D.
+REFERENCE = {
+    "circle_re20": {"cd": (4.640, 0.004), "lr": (0.942, 0.004)},
+    "square_re20": {"cd": (5.445, 0.015), "lr": (1.161, 0.005)},
+}
+
+
+def key_values(path):
+    values = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                if " = " in line:
+                    k, v = line.rstrip("\n").split(" = ", 1)
+                    values[k] = v
+    return values
+
+
+def write_atomically(path, data, binary=False):
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "wb" if binary else "w") as f:
+        f.write(data)
+    os.replace(tmp, path)
+
+
+def load(run_dir):
+    with open(os.path.join(run_dir, "label.txt")) as f:
+        case, scheme, dr = [line.strip() for line in f.readlines()[:3]]
+    row = {"run": os.path.basename(run_dir.rstrip("/")), "case": case, "scheme": scheme,
+           "dr": float(dr), "ok": False}
+    status = ""
+    if os.path.exists(os.path.join(run_dir, "status.txt")):
+        status = open(os.path.join(run_dir, "status.txt")).read().strip()
+    summary = key_values(os.path.join(run_dir, "summary.txt"))
+    forces = key_values(os.path.join(run_dir, "force_stats.txt"))
+    recirc = key_values(os.path.join(run_dir, "recirculation.txt"))
+    if not status.startswith("completed") or "cd_mean" not in forces or "lr" not in recirc:
+        row["status"] = status or "not run"
+        return row
+    ref = REFERENCE[case]
+    row.update(ok=True, status="completed",
+               particles=int(summary["fluid"]) + int(summary["edge"]) + int(summary["dummy"]),
+               ranks=int(summary.get("ranks", "1")), wall=float(summary["wall_seconds"]),
+               steps=int(summary["steps"]), cd=float(forces["cd_mean"]), lr=float(recirc["lr"]))
+    row["cd_error"] = (row["cd"] - ref["cd"][0]) / ref["cd"][0]
+    row["lr_error"] = (row["lr"] - ref["lr"][0]) / ref["lr"][0]
+    return row
+
+
+def pareto(rows, key):
+    """Runs that no other run of the same case beats in both wall time and |error|."""
+    front = set()
+    for r in rows:
+        dominated = any(o is not r and o["case"] == r["case"] and o["wall"] <= r["wall"] and
+                        abs(o[key]) <= abs(r[key]) and (o["wall"] < r["wall"] or abs(o[key]) < abs(r[key]))
+                        for o in rows)
+        if not dominated:
+            front.add(r["run"])
+    return front
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    out_dir, dirs = sys.argv[1], sys.argv[2:]
+    rows = [load(d) for d in dirs]
+    done = [r for r in rows if r["ok"]]
+    front_cd, front_lr = pareto(done, "cd_error"), pareto(done, "lr_error")
+    lines = ["| case | scheme | dr/D | particles | ranks | steps | wall time | Cd | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    table = io.StringIO()
+    w = csv.writer(table)
+    w.writerow(["case", "scheme", "dr", "particles", "ranks", "steps", "wall_seconds", "cd",
+                "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
+    for r in sorted(rows, key=lambda r: (r["case"], r["scheme"], -r["dr"])):
+        if not r["ok"]:
+            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | - | - | - | - | - | - | - | - | {r['status']} |")
+            w.writerow([r["case"], r["scheme"], r["dr"]] + [""] * 10 + [r["status"]])
+            continue
+        mark = ("yes" if r["run"] in front_cd else "-") + " / " + ("yes" if r["run"] in front_lr else "-")
+        lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['particles']} | {r['ranks']} | "
+                     f"{r['steps']} | {r['wall'] / 60:.1f} min | {r['cd']:.3f} | {100 * r['cd_error']:+.1f} % | "
+                     f"{r['lr']:.3f} | {100 * r['lr_error']:+.1f} % | {mark} |")
+        w.writerow([r["case"], r["scheme"], r["dr"], r["particles"], r["ranks"], r["steps"],
+                    f"{r['wall']:.1f}", f"{r['cd']:.5f}", f"{r['cd_error']:.5f}", f"{r['lr']:.5f}",
+                    f"{r['lr_error']:.5f}", r["run"] in front_cd, r["run"] in front_lr, r["status"]])
+    md = "\n".join(lines) + "\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
+        f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"
+    os.makedirs(out_dir, exist_ok=True)
+    write_atomically(os.path.join(out_dir, "error_vs_time.md"), md)
+    write_atomically(os.path.join(out_dir, "error_vs_time.csv"), table.getvalue())
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.3))
+    for ax, key, front, name in ((axes[0], "cd_error", front_cd, "Cd"), (axes[1], "lr_error", front_lr, "Lr")):
+        for case, marker in (("circle_re20", "o"), ("square_re20", "s")):
+            for scheme in sorted({r["scheme"] for r in done}):
+                pts = sorted((r["wall"], max(abs(r[key]), 1e-4), r) for r in done
+                             if r["case"] == case and r["scheme"] == scheme)
+                if not pts:
+                    continue
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker + "-", label=f"{case} {scheme}")
+                for t, e, r in pts:
+                    ax.annotate(f"D/{round(1 / r['dr'])}", (t, e), textcoords="offset points", xytext=(4, 4), fontsize=7)
+            fr = sorted((r["wall"], max(abs(r[key]), 1e-4)) for r in done if r["case"] == case and r["run"] in front)
+            if fr:
+                ax.plot([p[0] for p in fr], [p[1] for p in fr], "k:", lw=1)
+                ax.scatter([p[0] for p in fr], [p[1] for p in fr], s=120, facecolors="none", edgecolors="k")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel(f"|{name} error| (relative)")
+        ax.set_title(f"{name}: error against run time (circled: Pareto front)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    write_atomically(os.path.join(out_dir, "error_vs_time.png"), buf.getvalue(), binary=True)
+    print(md)
+
+
+if __name__ == "__main__":
+    main()
