@@ -20,6 +20,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from run_files import key_values, write_atomically  # noqa: E402
 
 # Grid-converged finite-volume values of this geometry, given in issue 5 (not computed here):
 # periodic channel 5 D high, body centred, constant bulk velocity U0, L_D = 28 D.
@@ -27,24 +28,6 @@ REFERENCE = {
     "circle_re20": {"cd": (4.640, 0.004), "lr": (0.942, 0.004)},
     "square_re20": {"cd": (5.445, 0.015), "lr": (1.161, 0.005)},
 }
-
-
-def key_values(path):
-    values = {}
-    if os.path.exists(path):
-        with open(path) as f:
-            for line in f:
-                if " = " in line:
-                    k, v = line.rstrip("\n").split(" = ", 1)
-                    values[k] = v
-    return values
-
-
-def write_atomically(path, data, binary=False):
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "wb" if binary else "w") as f:
-        f.write(data)
-    os.replace(tmp, path)
 
 
 def load(run_dir):
@@ -139,7 +122,7 @@ def main():
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
-    write_atomically(os.path.join(out_dir, "error_vs_time.png"), buf.getvalue(), binary=True)
+    write_atomically(os.path.join(out_dir, "error_vs_time.png"), buf.getvalue())
     print(md)
 
 

@@ -19,16 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.patches as patches  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def key_values(path):
-    values = {}
-    if os.path.exists(path):
-        for line in open(path):
-            if " = " in line:
-                k, v = line.rstrip("\n").split(" = ", 1)
-                values[k] = v
-    return values
+from run_files import key_values  # noqa: E402
 
 
 def namelist_value(path, group, key, default=None):

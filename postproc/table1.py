@@ -12,6 +12,8 @@ import io
 import os
 import sys
 
+from run_files import key_values, write_atomically
+
 # The paper's Table 1 (dr = 0.1 D) and section 5 (dr = 0.05 D: Lr only). St: section 4.2
 # (a period of 1.95 s and 2 s, D = 1 m, U0 = 1 m/s).
 PAPER = {
@@ -27,18 +29,6 @@ PAPER = {
 }
 
 
-def key_values(path):
-    values = {}
-    if not os.path.exists(path):
-        return values
-    with open(path) as f:
-        for line in f:
-            if " = " in line:
-                k, v = line.rstrip("\n").split(" = ", 1)
-                values[k] = v
-    return values
-
-
 def number(text):
     try:
         return float(text)
@@ -48,13 +38,6 @@ def number(text):
 
 def fmt(value, digits=3):
     return "-" if value is None or value != value else f"{value:.{digits}f}"
-
-
-def write_atomically(path, text):
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def row_for(out_dir, case):
