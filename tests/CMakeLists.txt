@@ -10,6 +10,7 @@ add_executable(isph_tests
   unit/test_sampler.cpp
   unit/test_postproc.cpp
   unit/test_shifting.cpp
+  unit/test_quality.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp
   validation/test_poiseuille.cpp

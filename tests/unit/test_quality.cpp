@@ -1,0 +1,48 @@
+// Distribution-quality diagnostics (diagnostics/quality.hpp): on a perfect lattice the kernel
+// sum is 1 to the kernel's lattice error, the closest spacing is dr and a uniform flow has no
+// divergence; disorder widens the kernel-sum spread and closes the spacing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "diagnostics/quality.hpp"
+#include "sph/operators.hpp"
+#include "support/lattice.hpp"
+
+using namespace isph;
+using isph::test::PeriodicLattice;
+
+namespace {
+QualityTotals measure(PeriodicLattice& L) {
+  std::vector<double> div;
+  velocity_divergence(L.list, L.particles.u, L.particles.v, L.dr * L.dr, div);
+  const ScaledKernel<QuinticSpline> k{L.h};
+  return measure_quality(L.list, L.particles, div, L.dr * L.dr, k.W(0), [&](double r) { return k.W(r); });
+}
+}  // namespace
+
+TEST(Quality, PerfectLatticeHasUnitKernelSumSpacingDrAndNoDivergence) {
+  PeriodicLattice L(30, 1.3);
+  for (double& u : L.particles.u) u = 1.0;
+  const QualityTotals q = measure(L);
+  EXPECT_EQ(q.fluid, 900);
+  EXPECT_NEAR(q.kernel_sum / q.fluid, 1.0, 1e-3);  // quintic lattice sum at h = 1.3 dr: 6e-4
+  EXPECT_NEAR(q.kernel_sum_max - q.kernel_sum_min, 0.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(q.min_spacing2), L.dr, 1e-12);
+  EXPECT_LT(q.divergence_max, 1e-9);
+}
+
+TEST(Quality, DisorderWidensTheSpreadAndClosesTheSpacing) {
+  PeriodicLattice L(30, 1.3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-0.2 * L.dr, 0.2 * L.dr);
+  for (std::size_t a = 0; a < L.size(); ++a) {
+    L.particles.x[a] = L.box.wrap_x(L.particles.x[a] + d(rng));
+    L.particles.y[a] = L.box.wrap_y(L.particles.y[a] + d(rng));
+  }
+  L.rebuild_neighbours();
+  const QualityTotals q = measure(L);
+  EXPECT_GT(q.kernel_sum_max - q.kernel_sum_min, 0.02);
+  EXPECT_LT(std::sqrt(q.min_spacing2), 0.8 * L.dr);
+}
