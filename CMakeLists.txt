@@ -45,6 +45,7 @@ add_library(isph_core STATIC
   src/parallel/domain_decomposition.cpp
   src/geometry/body.cpp
   src/geometry/channel.cpp
+  src/sph/gradient_correction.cpp
   src/sph/operators.cpp
   src/sph/shifting.cpp
   src/pressure/ppe_solver.cpp

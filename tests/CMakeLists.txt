@@ -11,6 +11,8 @@ add_executable(isph_tests
   unit/test_postproc.cpp
   unit/test_shifting.cpp
   unit/test_quality.cpp
+  unit/test_gradient_correction.cpp
+  unit/test_walls.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp
   validation/test_poiseuille.cpp

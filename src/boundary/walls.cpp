@@ -1,5 +1,6 @@
 #include "boundary/walls.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace isph {
@@ -34,12 +35,60 @@ public:
   }
 };
 
+class ExtrapolatedPressure final : public WallPressureRule {
+public:
+  bool extrapolates() const override { return true; }
+  void offsets(const ParticleStore& s, double, double, std::vector<double>& offset) const override {
+    offset.assign(s.size(), 0.0);
+  }
+  void apply(ParticleStore&, const std::vector<double>&) const override {}  // solved directly
+};
+
+class ZeroWallVelocity final : public WallVelocityRule {
+public:
+  void wall_velocities(const WallStencil&, const std::vector<double>&, const std::vector<double>&,
+                       std::vector<double>&, std::vector<double>&) const override {}
+  bool computes() const override { return false; }
+};
+
+class MirroredWallVelocity final : public WallVelocityRule {
+public:
+  void wall_velocities(const WallStencil& st, const std::vector<double>& u,
+                       const std::vector<double>& v, std::vector<double>& u_out,
+                       std::vector<double>& v_out) const override {
+    const std::size_t rows = st.rows();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < rows; ++i) {
+      double su = 0, sv = 0;
+      for (std::int64_t k = st.offset[i]; k < st.offset[i + 1]; ++k) {
+        su += st.weight[k] * u[st.fluid[k]];
+        sv += st.weight[k] * v[st.fluid[k]];
+      }
+      // d_f is at least the fluid's clearance from the wall; the floor only guards a row
+      // whose few fluid neighbours all lie on the surface.
+      const double inv = st.weight_sum[i] > 0 && st.depth[i] > 0
+                             ? st.depth[i] / (std::max(st.fluid_distance[i], 0.25 * st.depth[i]) * st.weight_sum[i])
+                             : 0.0;
+      u_out[st.wall[i]] = -su * inv;
+      v_out[st.wall[i]] = -sv * inv;
+    }
+  }
+  bool computes() const override { return true; }
+};
+
 }  // namespace
 
 std::unique_ptr<WallPressureRule> make_wall_pressure_rule(const std::string& name) {
   if (name == "copy_normal") return std::make_unique<CopyAlongNormal>();
   if (name == "body_force") return std::make_unique<BodyForceBalance>();
+  if (name == "extrapolated") return std::make_unique<ExtrapolatedPressure>();
   throw std::invalid_argument("unknown wall pressure rule '" + name + "'");
+}
+
+std::unique_ptr<WallVelocityRule> make_wall_velocity_rule(const std::string& name) {
+  if (name == "zero") return std::make_unique<ZeroWallVelocity>();
+  if (name == "extrapolated") return std::make_unique<MirroredWallVelocity>();
+  throw std::invalid_argument("unknown wall velocity rule '" + name + "'");
 }
 
 }  // namespace isph

@@ -3,7 +3,8 @@
 namespace isph {
 
 WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wall,
-                     const ViscousTerm& viscous, const ForceScales& c, double level) {
+                     const ViscousTerm& viscous, const ForceScales& c, double level,
+                     const std::vector<double>& u, const std::vector<double>& v) {
   WallForce f;
   const double pair_scale = c.mass * c.volume / c.density;
   // Few particles belong to walls: a serial loop in particle order is cheap and deterministic.
@@ -17,7 +18,7 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
       f.pressure_x += w * r_ab_x;
       f.pressure_y += w * r_ab_y;
       double ax = 0, ay = 0;
-      viscous.pair(s.u[a] - s.u[b], s.v[a] - s.v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], ax, ay);
+      viscous.pair(u[a] - u[b], v[a] - v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], ax, ay);
       f.viscous_x -= c.mass * ax;
       f.viscous_y -= c.mass * ay;
     }

@@ -27,8 +27,10 @@ struct ForceScales {
 /// grad W is only approximately zero (the discrete form of the closed-surface integral of n),
 /// so a constant added to p would leak into F; measuring p from a level that moves with it
 /// (mean_edge_pressure of the same wall) makes F independent of the free pressure level.
+/// `u`, `v`: the velocities the viscous term used (wall entries per scheme.wall_velocity).
 WallForce wall_force(const NeighbourList& list, const ParticleStore& particles, Wall wall,
-                     const ViscousTerm& viscous, const ForceScales& scales, double pressure_level);
+                     const ViscousTerm& viscous, const ForceScales& scales, double pressure_level,
+                     const std::vector<double>& u, const std::vector<double>& v);
 
 /// Sum and number of the pressures of the edge particles of `wall` among the first `count`
 /// particles (a rank's owned particles; the caller reduces over ranks for the mean).

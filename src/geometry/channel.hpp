@@ -20,6 +20,18 @@ struct Channel {
   std::unique_ptr<Body> body;      // nullptr for an empty channel
   std::int64_t pressure_reference_id = -1;  // edge particle whose pressure is pinned to 0
   double height = 0;               // H
+
+  /// Signed distance of (x, y) from the surface of `wall` (plates at y = -H/2, +H/2, or the
+  /// body), positive on the fluid side.
+  double distance_to_wall(Wall wall, double x, double y) const {
+    switch (wall) {
+      case Wall::bottom_plate: return y + 0.5 * height;
+      case Wall::top_plate: return 0.5 * height - y;
+      case Wall::body: return body ? body->signed_distance(x, y) : 0.0;
+      case Wall::none: break;
+    }
+    return 0.0;
+  }
 };
 
 /// Builds the initial particle set (velocities zero).

@@ -177,8 +177,11 @@ const std::vector<KeySpec>& key_table() {
                true, "length/time", "U0 = Q/H held by the driving force"),
       real_key("physics", "density", &P::physics, &PhysicsParams::density, 1.0, 0, inf, true,
                "mass/length^2", "fluid density rho"),
-      string_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, "lee2007", {"lee2007"},
-                 "time integration scheme: 'lee2007' is the paper's projection scheme"),
+      string_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, "lee2007",
+                 {"lee2007", "modern"},
+                 "'lee2007': the paper's projection scheme with the defaults below; 'modern': the "
+                 "same projection with the preset of README \"The modern scheme\" for every "
+                 "scheme key the input does not set itself"),
       string_key("scheme", "kernel", &P::scheme, &SchemeParams::kernel, "quintic",
                  {"quintic", "cubic", "wendland2"},
                  "quintic spline (support 3h), cubic spline or Wendland C2 (support 2h)"),
@@ -187,9 +190,22 @@ const std::vector<KeySpec>& key_table() {
       string_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, "monaghan",
                  {"monaghan", "morris"}, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
       string_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure,
-                 "copy_normal", {"copy_normal", "body_force"},
+                 "copy_normal", {"copy_normal", "body_force", "extrapolated"},
                  "dummy pressure: the edge particle's ('copy_normal', the paper's literal rule, "
-                 "dp/dn = 0) or plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n)"),
+                 "dp/dn = 0), plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n), "
+                 "or every wall particle's from the fluid around it with the body force, Adami et "
+                 "al. (2012) Eq. 27 ('extrapolated', solved with the PPE)"),
+      string_key("scheme", "wall_velocity", &P::scheme, &SchemeParams::wall_velocity, "zero",
+                 {"zero", "extrapolated"},
+                 "wall velocity in the viscous term: zero (the paper) or the fluid velocity "
+                 "mirrored through the wall, Adami et al. (2012) Eqs. 22-23"),
+      string_key("scheme", "gradient_correction", &P::scheme, &SchemeParams::gradient_correction,
+                 "none", {"none", "renormalised"},
+                 "kernel gradient correction of the pressure gradient and the divergence: none "
+                 "(the paper) or the renormalisation matrix (Bonet & Lok 1999)"),
+      string_key("scheme", "laplacian_correction", &P::scheme, &SchemeParams::laplacian_correction,
+                 "none", {"none", "renormalised"},
+                 "PPE Laplacian (Eq. 13): as published, or with the renormalised kernel gradient"),
       string_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient,
                  "symmetric", {"symmetric", "difference"},
                  "pressure gradient: Eq. 10, sum V (p_a + p_b) grad W, or sum V (p_b - p_a) grad W"),
@@ -373,6 +389,25 @@ void check_consistency(const Parameters& p, const std::map<std::string, Origin>&
     broken("restart.file", "no such file: '" + p.restart.file + "'");
 }
 
+// scheme = 'modern': the combination the accuracy study chose (README, "The modern scheme", with
+// the measurements behind each entry). Keys the input sets itself keep its values.
+void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) {
+  static const std::vector<std::pair<std::string, std::string>> preset = {
+      {"viscous", "morris"},
+      {"pressure_gradient", "difference"},
+      {"gradient_correction", "renormalised"},
+      {"laplacian_correction", "none"},
+      {"wall_pressure", "extrapolated"},
+      {"wall_velocity", "extrapolated"},
+      {"shifting", "xu2009"},
+  };
+  for (const auto& [key, value] : preset) {
+    if (origins.count("scheme." + key)) continue;
+    find_key("scheme", key)->assign(p, NamelistEntry{"scheme", key, value, true, "preset 'modern'", 0});
+    origins["scheme." + key] = {"preset 'modern'", 0};
+  }
+}
+
 Parameters defaults() {
   Parameters p{};
   for (const auto& s : key_table()) {
@@ -401,6 +436,7 @@ Parameters resolve(const Namelist* file, const std::vector<std::string>& overrid
   }
   for (size_t i = 0; i < overrides.size(); ++i)
     apply(p, parse_override(overrides[i], static_cast<int>(i) + 1), origins);
+  if (p.scheme.scheme == "modern") apply_modern_preset(p, origins);
   p.input_path = path;
   if (p.output.directory.empty()) {
     const std::string stem = path.empty() ? "default" : std::filesystem::path(path).stem().string();

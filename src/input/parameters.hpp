@@ -27,11 +27,14 @@ struct PhysicsParams {
 };
 
 struct SchemeParams {
-  std::string scheme;         // 'lee2007'
+  std::string scheme;         // 'lee2007' (the paper's) or 'modern' (a preset of the keys below)
   std::string kernel;         // 'quintic', 'cubic', 'wendland2'
   double h_over_dr;           // smoothing length over dr
   std::string viscous;        // 'monaghan' or 'morris'
-  std::string wall_pressure;  // 'copy_normal' or 'body_force'
+  std::string wall_pressure;  // 'copy_normal', 'body_force' or 'extrapolated'
+  std::string wall_velocity;  // 'zero' or 'extrapolated' (viscous term's wall velocity)
+  std::string gradient_correction;   // 'none' or 'renormalised' (gradient and divergence)
+  std::string laplacian_correction;  // 'none' or 'renormalised' (PPE Laplacian)
   std::string pressure_level; // 'minimum_zero' or 'reference_zero'
   std::string pressure_gradient;  // 'symmetric' (Eq. 10) or 'difference'
   double eta2_factor;         // eta^2 = eta2_factor h^2

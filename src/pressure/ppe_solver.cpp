@@ -27,14 +27,14 @@ ParallelEnvironment::~ParallelEnvironment() {
 }
 
 void number_unknowns(const ParticleStore& s, std::size_t owned, bool renumber, MPI_Comm comm,
-                     PressureSystem& sys) {
+                     PressureSystem& sys, bool wall_unknowns) {
   if (renumber || sys.row_of_id.empty()) {
     std::int64_t largest = 0;
     for (std::size_t a = 0; a < owned; ++a) largest = std::max(largest, s.id[a]);
     sys.row_of_id.assign(largest + 1, -1);
     std::int32_t rows = 0;
     for (std::size_t a = 0; a < owned; ++a)
-      if (s.kind[a] != Kind::dummy) sys.row_of_id[s.id[a]] = rows++;
+      if (wall_unknowns || s.kind[a] != Kind::dummy) sys.row_of_id[s.id[a]] = rows++;
     sys.row_particle.resize(rows);
     std::int64_t below = 0, mine = rows;
     MPI_Exscan(&mine, &below, 1, MPI_INT64_T, MPI_SUM, comm);
@@ -63,7 +63,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              PressureSystem& sys) {
+                              PressureSystem& sys, const PressureOptions& options) {
   if (sys.column_of.size() != s.size()) throw std::logic_error("PPE columns of the ghosts missing");
   sys.reference_row = reference_id >= 0 && reference_id < static_cast<std::int64_t>(sys.row_of_id.size())
                           ? sys.row_of_id[reference_id] : -1;
@@ -81,6 +81,10 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   resize_with_headroom(value, capacity[rows]);
   sys.row_size.resize(rows);
   sys.rhs.resize(rows);
+  sys.source_row.resize(rows);
+  const Renormalisation* L = options.laplacian_correction;
+  const WallStencil* walls = options.wall_stencil;
+  if (walls && walls->row_of.size() < s.size()) throw std::logic_error("wall stencil out of date");
 #pragma omp parallel
   {
     std::vector<std::pair<std::int32_t, double>> entries;
@@ -89,18 +93,49 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
       const std::int32_t a = sys.row_particle[r];
       const std::int32_t own_column = sys.first_row + static_cast<std::int32_t>(r);
       entries.clear();
-      double diagonal = 0, offset_source = 0;
-      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-        const std::int32_t b = list.index[k];
-        const double w = -laplacian_weight(list.F[k], list.r2[k], eta2, volume, density);
-        const bool dummy = s.kind[b] == Kind::dummy;
-        if (dummy) offset_source += w * dummy_offset[b];
-        const std::int32_t b_column = dummy ? sys.column_of[s.owner[b]] : sys.column_of[b];
-        if (b_column == own_column) continue;  // p_a - p_a: no coupling
-        diagonal += w;
-        entries.emplace_back(b_column, -w);
+      double diagonal = 0;
+      const bool wall_row = walls && s.kind[a] != Kind::fluid;
+      if (wall_row) {
+        // Adami et al. (2012) Eq. 27 as a row of the system.
+        const std::int32_t i = walls->row_of[a];
+        const double sum = i >= 0 ? walls->weight_sum[i] : 0.0;
+        double rhs = 0;
+        if (sum > 0) {
+          const double c = options.wall_row_scale / sum;
+          double moment_x = 0;
+          for (std::int64_t k = walls->offset[i]; k < walls->offset[i + 1]; ++k) {
+            entries.emplace_back(sys.column_of[walls->fluid[k]], -c * walls->weight[k]);
+            moment_x += walls->weight[k] * walls->dx[k];
+          }
+          diagonal = options.wall_row_scale;
+          rhs = c * density * options.body_force_x * moment_x;
+        } else if (s.kind[a] == Kind::dummy) {
+          // Out of every fluid particle's reach: follows its edge particle (p_w = p_edge).
+          diagonal = options.wall_row_scale;
+          entries.emplace_back(sys.column_of[s.owner[a]], -options.wall_row_scale);
+        } else {
+          throw std::runtime_error("an edge particle has no fluid neighbour");
+        }
+        sys.rhs[r] = rhs;
+        sys.source_row[r] = 0;
+      } else {
+        double offset_source = 0;
+        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+          const std::int32_t b = list.index[k];
+          const double w = -(L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
+                                                            list.r2[k], eta2, volume, density)
+                               : laplacian_weight(list.F[k], list.r2[k], eta2, volume, density));
+          // A dummy that is not an unknown takes its edge particle's pressure plus an offset.
+          const bool tied = sys.column_of[b] < 0;
+          if (tied) offset_source += w * dummy_offset[b];
+          const std::int32_t b_column = tied ? sys.column_of[s.owner[b]] : sys.column_of[b];
+          if (b_column == own_column) continue;  // p_a - p_a: no coupling
+          diagonal += w;
+          entries.emplace_back(b_column, -w);
+        }
+        sys.rhs[r] = -divergence[a] / dt + offset_source;
+        sys.source_row[r] = 1;
       }
-      sys.rhs[r] = -divergence[a] / dt + offset_source;
       std::sort(entries.begin(), entries.end());
       if (static_cast<std::int32_t>(r) == sys.reference_row) {
         // Keep the real equation for the compatibility correction, then pin p_ref = 0
@@ -108,6 +143,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         sys.reference_equation = entries;
         sys.reference_equation.emplace_back(own_column, diagonal);
         sys.reference_rhs = sys.rhs[r];
+        sys.reference_is_source = sys.source_row[r] != 0;
         sys.rhs[r] = 0;
         entries.clear();
       }
@@ -194,7 +230,8 @@ void PressureSolver::build_hierarchy() {
 }
 
 void PressureSolver::share_reference_equation(const PressureSystem& sys) {
-  // Flattened as [rhs, column, coefficient, column, coefficient, ...] by the rank holding it.
+  // Flattened as [rhs, source weight, column, coefficient, column, coefficient, ...] by the
+  // rank holding it (source weight 1 for a divergence row, 0 for a wall extrapolation row).
   int rank = 0;
   MPI_Comm_rank(comm_, &rank);
   int holder = sys.reference_row >= 0 ? rank : std::numeric_limits<int>::max();
@@ -203,7 +240,7 @@ void PressureSolver::share_reference_equation(const PressureSystem& sys) {
     throw std::logic_error("pressure reference particle not found on any rank");
   int length = 0;
   if (sys.reference_row >= 0) {
-    reference_terms_.assign(1, sys.reference_rhs);
+    reference_terms_.assign({sys.reference_rhs, sys.reference_is_source ? 1.0 : 0.0});
     for (const auto& [column, coefficient] : sys.reference_equation)
       reference_terms_.insert(reference_terms_.end(), {static_cast<double>(column), coefficient});
     length = static_cast<int>(reference_terms_.size());
@@ -328,19 +365,23 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   // g and the last alpha are reset with the hierarchy, and writing a restart resets both
   // (invalidate), so a restarted run repeats the same solves.
   const double t3 = omp_get_wtime();
-  const double first_residual = stats.relative_residual;
+  double first_residual = stats.relative_residual;
   if (uniform_response_.size() != pressure.size()) {
     uniform_response_.assign(rows, 0.0);
     last_alpha_ = 0;
   }
+  // The uniform source acts on the divergence rows only (wall extrapolation rows have none).
   std::vector<double>& ones = ones_;
-  ones.assign(rows, 1.0);
+  ones.assign(sys.source_row.begin(), sys.source_row.end());
   if (sys.reference_row >= 0) ones[sys.reference_row] = 0.0;
+  double source_rows = 0;
+  for (double w : ones) source_rows += w;
+  MPI_Allreduce(MPI_IN_PLACE, &source_rows, 1, MPI_DOUBLE, MPI_SUM, comm_);
   double rhs_norm = 0;
   for (double v : sys.rhs) rhs_norm += v * v;
   MPI_Allreduce(MPI_IN_PLACE, &rhs_norm, 1, MPI_DOUBLE, MPI_SUM, comm_);
   rhs_norm = std::sqrt(rhs_norm);
-  const double ones_norm = std::sqrt(static_cast<double>(sys.global_rows - 1));
+  const double ones_norm = std::sqrt(source_rows);
   share_reference_equation(sys);
   HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
   double alpha = 0, response_residual = 0;
@@ -359,20 +400,33 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
     // The reference row's equation applied to p and g, each rank adding the columns it holds.
     double row_of[2] = {0, 0};
-    for (std::size_t e = 1; e < reference_terms_.size(); e += 2) {
+    for (std::size_t e = 2; e < reference_terms_.size(); e += 2) {
       const HYPRE_BigInt column = static_cast<HYPRE_BigInt>(reference_terms_[e]);
       if (column < lower || column > upper) continue;
       row_of[0] += reference_terms_[e + 1] * pressure[column - lower];
       row_of[1] += reference_terms_[e + 1] * uniform_response_[column - lower];
     }
     MPI_Allreduce(MPI_IN_PLACE, row_of, 2, MPI_DOUBLE, MPI_SUM, comm_);
-    alpha = (reference_terms_[0] - row_of[0]) / (row_of[1] - 1.0);
+    alpha = (reference_terms_[0] - row_of[0]) / (row_of[1] - reference_terms_[1]);
   };
   auto combined_residual = [&] {
     return first_residual + std::fabs(alpha) * response_residual * ones_norm / std::max(rhs_norm, 1e-300);
   };
   uniform_solve(std::fabs(last_alpha_));
   if (!(combined_residual() <= params_.tolerance)) uniform_solve(std::fabs(alpha));
+  if (!(combined_residual() <= params_.tolerance)) {
+    // The first solve left too little of the tolerance for g: continue it (warm) to a quarter
+    // of the tolerance, then solve for g once more.
+    HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data());
+    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
+    HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, 0.25 * params_.tolerance);
+    stats.relative_residual = 0;
+    run_solve();
+    first_residual = stats.relative_residual;
+    HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
+    HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
+    uniform_solve(std::fabs(alpha));
+  }
   HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance);
   for (std::size_t r = 0; r < pressure.size(); ++r) pressure[r] += alpha * uniform_response_[r];
   stats.uniform_source = last_alpha_ = alpha;

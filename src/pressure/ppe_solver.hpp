@@ -17,9 +17,11 @@
 
 #include <HYPRE_utilities.h>
 
+#include "boundary/walls.hpp"
 #include "input/parameters.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
+#include "sph/gradient_correction.hpp"
 #include "util/memory.hpp"
 
 namespace isph {
@@ -50,9 +52,11 @@ struct PressureSystem {
   std::vector<std::int32_t> column;
   std::vector<double> value;
   std::vector<double> rhs;
+  std::vector<std::uint8_t> source_row;     // 1: a divergence (PPE) row; 0: a wall extrapolation row
   std::int32_t reference_row = -1;          // local row pinned to p = 0 (-1: on another rank)
   std::vector<std::pair<std::int32_t, double>> reference_equation;  // the row that p_ref = 0 replaced
   double reference_rhs = 0;
+  bool reference_is_source = true;          // the reference row is a divergence row
   // Scratch of the assembly (rows with room for every neighbour before compaction).
   std::vector<std::int64_t> capacity;
   std::vector<std::int32_t> wide_column;
@@ -60,7 +64,8 @@ struct PressureSystem {
   std::size_t rows() const { return row_particle.size(); }
   std::size_t held_bytes() const {
     return isph::held_bytes(row_of_id, row_particle, column_of, row_size, row_offset, column, value,
-                            rhs, reference_equation, capacity, wide_column, wide_value);
+                            rhs, source_row, reference_equation, capacity, wide_column,
+                            wide_value);
   }
 };
 
@@ -68,8 +73,21 @@ struct PressureSystem {
 /// (or on first use) the rows follow the present storage order, cell order after a sort, and
 /// this rank's rows follow those of the lower ranks of `comm`; otherwise each particle keeps
 /// its row (the owned set must not have changed). Sets column_of for the owned particles.
+/// With `wall_unknowns` every wall particle (dummies too) is an unknown (extrapolated walls).
 void number_unknowns(const ParticleStore& particles, std::size_t owned, bool renumber,
-                     MPI_Comm comm, PressureSystem& system);
+                     MPI_Comm comm, PressureSystem& system, bool wall_unknowns = false);
+
+/// What the scheme adds to the plain assembly of Eq. 13.
+struct PressureOptions {
+  const Renormalisation* laplacian_correction = nullptr;  // corrected Laplacian weights
+  // Extrapolated walls (Adami et al. 2012 Eq. 27): wall particles' rows are
+  //   s [p_w - sum_f W_wf p_f / sum_f W_wf] = s rho F_e . sum_f r_wf W_wf / sum_f W_wf,
+  // and a wall particle with no fluid neighbour takes its edge particle's pressure. s scales
+  // the rows like the Laplacian rows (their diagonal is about 4 pi W(0) / rho).
+  const WallStencil* wall_stencil = nullptr;
+  double body_force_x = 0;
+  double wall_row_scale = 1;
+};
 
 /// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
 /// b has p_b = p_owner(b) + dummy_offset[b] (boundary/walls.hpp), the offsets moving to the
@@ -79,7 +97,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& pa
                               const std::vector<double>& divergence,
                               const std::vector<double>& dummy_offset, double dt, double volume,
                               double density, double eta2, std::int64_t reference_id,
-                              PressureSystem& system);
+                              PressureSystem& system, const PressureOptions& options = {});
 
 struct SolveStats {
   int iterations = 0;          // both solves together

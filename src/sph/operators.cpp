@@ -5,9 +5,27 @@
 namespace isph {
 
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
-                         const std::vector<double>& v, double volume, std::vector<double>& div) {
+                         const std::vector<double>& v, double volume, std::vector<double>& div,
+                         const Renormalisation* L) {
   const std::size_t n = list.rows();
   div.resize(n);
+  if (L) {
+    // div u = trace(L_a G_a), G_a = sum_b V (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+      double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        const double du = (u[a] - u[b]) * list.F[k], dv = (v[a] - v[b]) * list.F[k];
+        gxx += du * list.dx[k];
+        gxy += du * list.dy[k];
+        gyx += dv * list.dx[k];
+        gyy += dv * list.dy[k];
+      }
+      div[a] = -volume * (L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     double s = 0;
@@ -21,7 +39,7 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
 
 void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
                        double density, std::vector<double>& gx, std::vector<double>& gy,
-                       GradientForm form) {
+                       GradientForm form, const Renormalisation* L) {
   const std::size_t n = list.rows();
   gx.resize(n);
   gy.resize(n);
@@ -36,20 +54,26 @@ void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, 
       sx += w * list.dx[k];
       sy += w * list.dy[k];
     }
+    if (L) L->apply(a, sx, sy);
     gx[a] = c * sx;
     gy[a] = c * sy;
   }
 }
 
 void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, double volume,
-                      double density, double eta2, std::vector<double>& lap) {
+                      double density, double eta2, std::vector<double>& lap,
+                      const Renormalisation* L) {
   const std::size_t n = list.rows();
   lap.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     double s = 0;
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
-      s += laplacian_weight(list.F[k], list.r2[k], eta2, volume, density) * (f[a] - f[list.index[k]]);
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const double w = L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
+                                                      list.r2[k], eta2, volume, density)
+                         : laplacian_weight(list.F[k], list.r2[k], eta2, volume, density);
+      s += w * (f[a] - f[list.index[k]]);
+    }
     lap[a] = s;
   }
 }

@@ -12,12 +12,14 @@
 
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
+#include "sph/gradient_correction.hpp"
 
 namespace isph {
 
-/// Eq. 11 for every particle.
+/// Eq. 11 for every particle; with `L`, the corrected form sum_b V (u_b - u_a) . L_a grad_a W_ab.
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
-                         const std::vector<double>& v, double volume, std::vector<double>& div);
+                         const std::vector<double>& v, double volume, std::vector<double>& div,
+                         const Renormalisation* L = nullptr);
 
 /// The two standard forms of the SPH pressure gradient.
 enum class GradientForm {
@@ -25,20 +27,33 @@ enum class GradientForm {
   difference,  // sum_b V (p_b - p_a) grad W; independent of the level, not pairwise symmetric
 };
 
-/// The pressure gradient divided by rho for every particle.
+/// The pressure gradient divided by rho for every particle; with `L`, L_a times the sum
+/// (exact for linear p with the difference form).
 void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
                        double density, std::vector<double>& gx, std::vector<double>& gy,
-                       GradientForm form = GradientForm::symmetric);
+                       GradientForm form = GradientForm::symmetric,
+                       const Renormalisation* L = nullptr);
 
 /// The Laplacian weight A_ab of Eq. 13 for one pair.
 inline double laplacian_weight(double F, double r2, double eta2, double volume, double density) {
   return 2.0 * volume / density * F * r2 / (r2 + eta2);
 }
 
+/// The same weight with the renormalised kernel gradient: r_ab . grad_a W_ab = F r^2 becomes
+/// r_ab . L_a grad_a W_ab (Eq. 13 with the corrected gradient; the plain weight where L = I).
+inline double corrected_laplacian_weight(const Renormalisation& L, std::size_t a, double dx,
+                                         double dy, double F, double r2, double eta2,
+                                         double volume, double density) {
+  double gx = F * dx, gy = F * dy;
+  L.apply(a, gx, gy);
+  return 2.0 * volume / density * (dx * gx + dy * gy) / (r2 + eta2);
+}
+
 /// Eq. 13 applied to a scalar field (used by tests and diagnostics; the PPE assembles the
-/// same weights into a matrix).
+/// same weights into a matrix); with `L`, the corrected weight.
 void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, double volume,
-                      double density, double eta2, std::vector<double>& lap);
+                      double density, double eta2, std::vector<double>& lap,
+                      const Renormalisation* L = nullptr);
 
 /// The viscous term nu lap(u) (Eq. 12), a swappable piece chosen by `scheme.viscous`.
 class ViscousTerm {

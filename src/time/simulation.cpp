@@ -49,6 +49,9 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
                                  params.scheme.eta2_factor * params.smoothing_length() *
                                      params.smoothing_length())),
       wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
+      wall_velocity_(make_wall_velocity_rule(params.scheme.wall_velocity)),
+      gradient_correction_(make_gradient_correction(params.scheme.gradient_correction)),
+      laplacian_correction_(make_gradient_correction(params.scheme.laplacian_correction)),
       shifting_(make_shifting({params.scheme.shifting, params.scheme.shifting_coefficient,
                                params.scheme.fickian_coefficient, params.scheme.kernel,
                                params.smoothing_length(), params.geometry.dr})),
@@ -202,7 +205,8 @@ void Simulation::exchange_halo() {
     cells_.bin(particles_.x, particles_.y);
     particles_.reorder(cells_.sorted_order());
   }
-  number_unknowns(particles_, decomposition_.owned(), renumber, comm_, pressure_system_);
+  number_unknowns(particles_, decomposition_.owned(), renumber, comm_, pressure_system_,
+                  wall_pressure_->extrapolates());
   decomposition_.exchange_ghosts(particles_, pressure_system_.column_of);
 }
 
@@ -211,7 +215,16 @@ void Simulation::find_neighbours() {
   cells_.bin(particles_.x, particles_.y);
   build_neighbour_list(cells_, channel_.box, particles_.x, particles_.y, support_radius(params_),
                        neighbours_, decomposition_.owned());
-  with_kernel(params_.scheme.kernel, h_, [&](auto kernel) { fill_kernel_gradients(kernel, neighbours_); });
+  const bool stencil = wall_pressure_->extrapolates() || wall_velocity_->computes();
+  with_kernel(params_.scheme.kernel, h_, [&](auto kernel) {
+    fill_kernel_gradients(kernel, neighbours_);
+    if (stencil)
+      build_wall_stencil(neighbours_, particles_, [&](double r) { return kernel.W(r); },
+                         [&](Wall w, double x, double y) { return channel_.distance_to_wall(w, x, y); },
+                         wall_stencil_);
+  });
+  gradient_correction_->update(neighbours_, volume_);
+  if (!gradient_correction_->matrices()) laplacian_correction_->update(neighbours_, volume_);
 }
 
 void Simulation::choose_time_step() {
@@ -236,7 +249,13 @@ void Simulation::choose_time_step() {
 void Simulation::predict_velocity() {
   ScopedStage timer(times_, Stage::operators);
   const std::size_t owned = decomposition_.owned();
-  viscous_->accelerations(neighbours_, particles_.kind, particles_.u, particles_.v, visc_x_, visc_y_);
+  if (wall_velocity_->computes()) {
+    viscous_u_ = particles_.u;
+    viscous_v_ = particles_.v;
+    wall_velocity_->wall_velocities(wall_stencil_, particles_.u, particles_.v, viscous_u_, viscous_v_);
+    decomposition_.update_ghosts({&viscous_u_, &viscous_v_});
+  }
+  viscous_->accelerations(neighbours_, particles_.kind, viscous_u(), viscous_v(), visc_x_, visc_y_);
   u_star_.resize(particles_.size());
   v_star_.resize(particles_.size());
 #pragma omp parallel for schedule(static)
@@ -255,12 +274,25 @@ void Simulation::predict_velocity() {
 
 void Simulation::assemble_pressure() {
   ScopedStage timer(times_, Stage::ppe_assembly);
-  velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_);
+  velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_, gradient_correction_->matrices());
   wall_pressure_->offsets(particles_, body_force_, density_, dummy_offset_);
+  PressureOptions options;
+  // Both corrections renormalised: the gradient's matrices serve the Laplacian too.
+  if (laplacian_correction_->matrices())
+    options.laplacian_correction = gradient_correction_->matrices() ? gradient_correction_->matrices()
+                                                                    : laplacian_correction_->matrices();
+  if (wall_pressure_->extrapolates()) {
+    options.wall_stencil = &wall_stencil_;
+    options.body_force_x = body_force_;
+    // About the diagonal of a Laplacian row: 2 V / rho sum_b |F_ab| ~ 4 pi W(0) / rho.
+    options.wall_row_scale = with_kernel(params_.scheme.kernel, h_, [&](auto kernel) {
+      return 4 * M_PI * kernel.W(0) / density_;
+    });
+  }
   // Rows numbered in exchange_halo (storage order when a new AMG hierarchy is due, kept
   // while the hierarchy is reused).
   assemble_pressure_system(neighbours_, particles_, divergence_, dummy_offset_, dt_, volume_,
-                           density_, eta2_, channel_.pressure_reference_id, pressure_system_);
+                           density_, eta2_, channel_.pressure_reference_id, pressure_system_, options);
 }
 
 void Simulation::solve_pressure() {
@@ -304,7 +336,8 @@ WallForce Simulation::level_free_body_force() const {
   decomposition_.sum(total, 2);
   const double level = total[1] > 0 ? total[0] / total[1] : 0.0;
   return summed_over_ranks(decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_,
-                                                      {mass_, volume_, density_}, level));
+                                                      {mass_, volume_, density_}, level,
+                                                      viscous_u(), viscous_v()));
 }
 
 void Simulation::measure_forces() {
@@ -320,11 +353,14 @@ void Simulation::measure_forces() {
   if (params_.output.momentum_budget) {
     if (channel_.body)
       report_.body = summed_over_ranks(
-          decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_, scales, 0));
+          decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_, scales, 0,
+                                     viscous_u(), viscous_v()));
     const WallForce bottom = summed_over_ranks(
-        decomposition_, wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, scales, 0));
+        decomposition_, wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, scales, 0,
+                                   viscous_u(), viscous_v()));
     const WallForce top = summed_over_ranks(
-        decomposition_, wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, scales, 0));
+        decomposition_, wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, scales, 0,
+                                   viscous_u(), viscous_v()));
     report_.plates = {bottom.pressure_x + top.pressure_x, bottom.pressure_y + top.pressure_y,
                       bottom.viscous_x + top.viscous_x, bottom.viscous_y + top.viscous_y};
   }
@@ -334,7 +370,8 @@ void Simulation::correct_velocity() {
   ScopedStage timer(times_, Stage::operators);
   pressure_gradient(neighbours_, particles_.p, volume_, density_, grad_x_, grad_y_,
                     params_.scheme.pressure_gradient == "symmetric" ? GradientForm::symmetric
-                                                                    : GradientForm::difference);
+                                                                    : GradientForm::difference,
+                    gradient_correction_->matrices());
   const std::size_t owned = decomposition_.owned();
   double max_acceleration = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_acceleration)

@@ -88,9 +88,13 @@ public:
 private:
   // Stages of the step, in order.
   void exchange_halo();     // migration (with a new PPE numbering), sort, ghosts from other ranks
-  void find_neighbours();   // cell list, pairs and grad W (Eq. 2)
+  void find_neighbours();   // cell list, pairs, grad W (Eq. 2), renormalisation, wall stencil
   void choose_time_step();  // Eq. 14: CFL, force and viscous limits
   void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
+  // The velocities the viscous term sees this step: the particles' own, or with the wall
+  // particles' values from scheme.wall_velocity (set in predict_velocity).
+  const std::vector<double>& viscous_u() const { return wall_velocity_->computes() ? viscous_u_ : particles_.u; }
+  const std::vector<double>& viscous_v() const { return wall_velocity_->computes() ? viscous_v_ : particles_.v; }
   void assemble_pressure(); // Eq. 7 with the divergence of Eq. 11 and Laplacian of Eq. 13
   void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
@@ -112,6 +116,10 @@ private:
   NeighbourList neighbours_;
   std::unique_ptr<ViscousTerm> viscous_;
   std::unique_ptr<WallPressureRule> wall_pressure_;
+  std::unique_ptr<WallVelocityRule> wall_velocity_;
+  std::unique_ptr<GradientCorrection> gradient_correction_;
+  std::unique_ptr<GradientCorrection> laplacian_correction_;
+  WallStencil wall_stencil_;  // fluid around each wall particle (extrapolated wall rules)
   std::unique_ptr<ParticleShifting> shifting_;
   PressureSolver pressure_solver_;
   PressureSystem pressure_system_;
@@ -136,6 +144,7 @@ private:
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
   std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
+  std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)
   ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)
   StepReport report_;
 };

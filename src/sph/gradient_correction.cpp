@@ -1,0 +1,67 @@
+#include "sph/gradient_correction.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace isph {
+
+void compute_renormalisation(const NeighbourList& list, double volume, Renormalisation& L) {
+  const std::size_t n = list.rows();
+  L.xx.resize(n);
+  L.xy.resize(n);
+  L.yy.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    // M = sum_b V (r_b - r_a) (x) grad_a W_ab = -V sum_b F r_ab (x) r_ab (list: dx = x_a - x_b).
+    double mxx = 0, mxy = 0, myy = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const double F = list.F[k], dx = list.dx[k], dy = list.dy[k];
+      mxx += F * dx * dx;
+      mxy += F * dx * dy;
+      myy += F * dy * dy;
+    }
+    mxx *= -volume;
+    mxy *= -volume;
+    myy *= -volume;
+    const double det = mxx * myy - mxy * mxy;
+    // On a full, regular support M = I; a determinant below 1e-2 of that means the neighbours
+    // nearly lie on a line, where the inverse would amplify noise instead of removing it.
+    if (!(det > 1e-2)) {
+      L.xx[a] = L.yy[a] = 1.0;
+      L.xy[a] = 0.0;
+      continue;
+    }
+    L.xx[a] = myy / det;
+    L.xy[a] = -mxy / det;
+    L.yy[a] = mxx / det;
+  }
+}
+
+namespace {
+
+class NoCorrection final : public GradientCorrection {
+public:
+  void update(const NeighbourList&, double) override {}
+  const Renormalisation* matrices() const override { return nullptr; }
+};
+
+class Renormalised final : public GradientCorrection {
+public:
+  void update(const NeighbourList& list, double volume) override {
+    compute_renormalisation(list, volume, matrices_);
+  }
+  const Renormalisation* matrices() const override { return &matrices_; }
+
+private:
+  Renormalisation matrices_;
+};
+
+}  // namespace
+
+std::unique_ptr<GradientCorrection> make_gradient_correction(const std::string& name) {
+  if (name == "none") return std::make_unique<NoCorrection>();
+  if (name == "renormalised") return std::make_unique<Renormalised>();
+  throw std::invalid_argument("unknown gradient correction '" + name + "'");
+}
+
+}  // namespace isph

@@ -1,0 +1,42 @@
+// Kernel gradient correction (Bonet & Lok 1999; Randles & Libersky 1996): the renormalisation
+// matrix L_a = [ sum_b V (r_b - r_a) (x) grad_a W_ab ]^-1, so that the corrected gradient
+// sum_b V (f_b - f_a) L_a grad_a W_ab is exact for every linear field f, whatever the particle
+// disorder or a truncated support. A swappable piece chosen by `scheme.gradient_correction`:
+// 'none' (the paper, L = I) or 'renormalised'.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "particles/cell_list.hpp"
+
+namespace isph {
+
+/// The symmetric 2x2 matrix L_a of every row of a neighbour list.
+struct Renormalisation {
+  std::vector<double> xx, xy, yy;
+  /// L_a applied to the vector (gx, gy), in place.
+  void apply(std::size_t a, double& gx, double& gy) const {
+    const double x = xx[a] * gx + xy[a] * gy, y = xy[a] * gx + yy[a] * gy;
+    gx = x;
+    gy = y;
+  }
+};
+
+class GradientCorrection {
+public:
+  virtual ~GradientCorrection() = default;
+  /// Recomputes the matrices for the present neighbour list (F filled).
+  virtual void update(const NeighbourList& list, double volume) = 0;
+  /// The matrices, or nullptr where the operators run uncorrected.
+  virtual const Renormalisation* matrices() const = 0;
+};
+
+/// Fills L for every row of `list`. Rows whose moment matrix is close to singular (a particle
+/// with too few neighbours to span the plane) keep L = I.
+void compute_renormalisation(const NeighbourList& list, double volume, Renormalisation& L);
+
+/// `name`: 'none' or 'renormalised'.
+std::unique_ptr<GradientCorrection> make_gradient_correction(const std::string& name);
+
+}  // namespace isph

@@ -1,0 +1,115 @@
+// Extrapolated wall conditions (boundary/walls.hpp, Adami et al. 2012 with the Morris et al.
+// 1997 mirror scaling): the wall velocity continues a linear shear profile exactly into the
+// wall, so the viscous term of a linear shear flow vanishes next to the plate as it does in the
+// bulk; and the PPE's wall extrapolation rows hold exactly for the pressure field of the wall-
+// normal momentum balance, p = rho F_e x, at the body.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "boundary/walls.hpp"
+#include "geometry/channel.hpp"
+#include "pressure/ppe_solver.hpp"
+#include "sph/kernels.hpp"
+#include "sph/operators.hpp"
+
+using namespace isph;
+
+namespace {
+
+struct ChannelWithList {
+  Parameters params;
+  Channel channel;
+  NeighbourList list;
+  WallStencil stencil;
+  explicit ChannelWithList(const std::vector<std::string>& keys)
+      : params(default_parameters(keys)), channel(build_channel(params)) {
+    auto& s = channel.particles;
+    with_kernel(params.scheme.kernel, params.smoothing_length(), [&](auto k) {
+      CellList cells(channel.box, k.radius());
+      cells.bin(s.x, s.y);
+      build_neighbour_list(cells, channel.box, s.x, s.y, k.radius(), list);
+      fill_kernel_gradients(k, list);
+      build_wall_stencil(list, s, [&](double r) { return k.W(r); },
+                         [&](Wall w, double x, double y) { return channel.distance_to_wall(w, x, y); },
+                         stencil);
+    });
+  }
+};
+
+// Max |viscous acceleration| of the fluid within two supports of the bottom plate for the
+// linear shear u = gamma (y + H/2), v = 0 (exact Laplacian: 0).
+double near_wall_viscous_error(const std::string& wall_velocity, double* wall_mismatch) {
+  ChannelWithList c({"geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
+                     "geometry.downstream_length=1", "geometry.dr=0.05", "physics.reynolds=10"});
+  const auto& s = c.channel.particles;
+  const double gamma = 2.0, half = 0.5;
+  std::vector<double> u(s.size(), 0.0), v(s.size(), 0.0);
+  for (std::size_t a = 0; a < s.size(); ++a)
+    if (s.kind[a] == Kind::fluid) u[a] = gamma * (s.y[a] + half);
+  std::vector<double> uw = u, vw = v;
+  make_wall_velocity_rule(wall_velocity)->wall_velocities(c.stencil, u, v, uw, vw);
+  *wall_mismatch = 0;
+  for (std::size_t i = 0; i < c.stencil.rows(); ++i) {
+    const std::int32_t w = c.stencil.wall[i];
+    if (s.wall[w] != Wall::bottom_plate || c.stencil.weight_sum[i] <= 0) continue;
+    *wall_mismatch = std::max(*wall_mismatch, std::fabs(uw[w] - gamma * (s.y[w] + half)));
+  }
+  const double dr = c.params.geometry.dr, volume = dr * dr;
+  const double h = c.params.smoothing_length();
+  auto viscous = make_viscous_term("morris", c.params.kinematic_viscosity(), volume, 0.01 * h * h);
+  std::vector<double> ax, ay;
+  viscous->accelerations(c.list, s.kind, uw, vw, ax, ay);
+  double worst = 0;
+  for (std::size_t a = 0; a < s.size(); ++a)
+    if (s.kind[a] == Kind::fluid && s.y[a] + half < 2 * 3 * h) worst = std::max(worst, std::fabs(ax[a]));
+  return worst / (c.params.kinematic_viscosity() * gamma / dr);  // against the wall shear scale
+}
+
+}  // namespace
+
+TEST(WallVelocity, MirroredVelocityContinuesALinearShearIntoThePlate) {
+  double mismatch = 0, zero_mismatch = 0;
+  const double mirrored = near_wall_viscous_error("extrapolated", &mismatch);
+  const double zero = near_wall_viscous_error("zero", &zero_mismatch);
+  std::printf("linear shear at the plate: viscous error %.3g (mirrored wall) vs %.3g (zero wall)\n",
+              mirrored, zero);
+  EXPECT_LT(mismatch, 1e-12);     // u_w = gamma (y_w + H/2) = -gamma d_w exactly
+  EXPECT_LT(mirrored, 1e-3 * zero);
+  EXPECT_GT(zero, 0.05);          // a zero-velocity wall (measured 0.108) under-resolves the wall shear
+}
+
+TEST(WallPressure, ExtrapolationRowsHoldForTheWallNormalMomentumBalance) {
+  ChannelWithList c({"geometry.body=circle", "geometry.upstream_length=3",
+                     "geometry.downstream_length=5", "geometry.dr=0.1"});
+  const auto& s = c.channel.particles;
+  PressureSystem sys;
+  number_unknowns(s, s.size(), true, MPI_COMM_WORLD, sys, true);
+  std::vector<double> divergence(s.size(), 0.0), offsets(s.size(), 0.0);
+  PressureOptions options;
+  options.wall_stencil = &c.stencil;
+  options.body_force_x = 0.7;
+  options.wall_row_scale = 3.0;
+  const double rho = 1.0, dr = 0.1, h = c.params.smoothing_length();
+  assemble_pressure_system(c.list, s, divergence, offsets, 0.01, dr * dr, rho, 0.01 * h * h, -1,
+                           sys, options);
+  // p = rho F_e x: the pressure whose gradient balances the driving force.
+  auto exact = [&](std::int32_t column) { return rho * 0.7 * s.x[sys.row_particle[column]]; };
+  int checked = 0;
+  double worst = 0;
+  for (std::size_t r = 0; r < sys.rows(); ++r) {
+    const auto a = sys.row_particle[r];
+    if (s.wall[a] != Wall::body || sys.source_row[r]) continue;
+    if (c.stencil.weight_sum[c.stencil.row_of[a]] <= 0) continue;  // tied to its edge particle
+    double residual = -sys.rhs[r];
+    for (std::int64_t k = sys.row_offset[r]; k < sys.row_offset[r + 1]; ++k)
+      residual += sys.value[k] * exact(sys.column[k]);
+    worst = std::max(worst, std::fabs(residual) / options.wall_row_scale);
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_LT(worst, 1e-12);
+  // Every fluid row is a divergence row and every wall row an extrapolation row.
+  for (std::size_t r = 0; r < sys.rows(); ++r)
+    EXPECT_EQ(sys.source_row[r] != 0, s.kind[sys.row_particle[r]] == Kind::fluid);
+}
