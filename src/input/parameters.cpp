@@ -393,17 +393,17 @@ void check_consistency(const Parameters& p, const std::map<std::string, Origin>&
 // the measurements behind each entry). Keys the input sets itself keep its values.
 void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) {
   static const std::vector<std::pair<std::string, std::string>> preset = {
-      {"viscous", "morris"},
+      {"h_over_dr", "1.0"},
       {"pressure_gradient", "difference"},
       {"gradient_correction", "renormalised"},
-      {"laplacian_correction", "none"},
-      {"wall_pressure", "extrapolated"},
-      {"wall_velocity", "extrapolated"},
+      {"laplacian_correction", "renormalised"},
+      {"wall_pressure", "body_force"},
       {"shifting", "xu2009"},
   };
   for (const auto& [key, value] : preset) {
     if (origins.count("scheme." + key)) continue;
-    find_key("scheme", key)->assign(p, NamelistEntry{"scheme", key, value, true, "preset 'modern'", 0});
+    const KeySpec* spec = find_key("scheme", key);
+    spec->assign(p, NamelistEntry{"scheme", key, value, spec->type == "string", "preset 'modern'", 0});
     origins["scheme." + key] = {"preset 'modern'", 0};
   }
 }

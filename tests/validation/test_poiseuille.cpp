@@ -11,12 +11,13 @@ using namespace isph;
 
 namespace {
 // Max |u - u_exact| / (1.5 U0) over the fluid particles, and the worst |v|.
-double profile_error(double dr, const std::string& viscous, double* max_v) {
-  const Parameters p = default_parameters(
-      {"geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
-       "geometry.downstream_length=1.2", "geometry.dr=" + std::to_string(dr),
-       "physics.reynolds=10", "time.initial_velocity=rest", "time.t_end=4",
-       "scheme.viscous=" + viscous});
+double profile_error(double dr, const std::vector<std::string>& scheme_keys, double* max_v) {
+  std::vector<std::string> keys = {
+      "geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
+      "geometry.downstream_length=1.2", "geometry.dr=" + std::to_string(dr),
+      "physics.reynolds=10", "time.initial_velocity=rest", "time.t_end=4"};
+  keys.insert(keys.end(), scheme_keys.begin(), scheme_keys.end());
+  const Parameters p = default_parameters(keys);
   Simulation sim(p, MPI_COMM_WORLD);
   while (sim.time() < 4.0 - 1e-12) {
     const auto problem = sim.step();
@@ -41,8 +42,8 @@ double profile_error(double dr, const std::string& viscous, double* max_v) {
 
 TEST(Poiseuille, MonaghanViscosityApproachesTheAnalyticProfile) {
   double v_coarse = 0, v_fine = 0;
-  const double coarse = profile_error(0.1, "monaghan", &v_coarse);
-  const double fine = profile_error(0.05, "monaghan", &v_fine);
+  const double coarse = profile_error(0.1, {"scheme.viscous=monaghan"}, &v_coarse);
+  const double fine = profile_error(0.05, {"scheme.viscous=monaghan"}, &v_fine);
   std::printf("Poiseuille (Monaghan): max error %.4f at dr = H/10, %.4f at dr = H/20\n", coarse, fine);
   EXPECT_LT(fine, 0.03);
   EXPECT_LT(fine, coarse);
@@ -51,7 +52,19 @@ TEST(Poiseuille, MonaghanViscosityApproachesTheAnalyticProfile) {
 
 TEST(Poiseuille, MorrisViscosityApproachesTheAnalyticProfile) {
   double v = 0;
-  const double fine = profile_error(0.05, "morris", &v);
+  const double fine = profile_error(0.05, {"scheme.viscous=morris"}, &v);
   std::printf("Poiseuille (Morris): max error %.4f at dr = H/20\n", fine);
   EXPECT_LT(fine, 0.03);
+}
+
+// The modern preset: extrapolated wall pressure and mirrored wall velocity, renormalised
+// gradients, Morris viscosity, Xu shifting.
+TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
+  double v_coarse = 0, v_fine = 0;
+  const double coarse = profile_error(0.1, {"scheme.scheme=modern"}, &v_coarse);
+  const double fine = profile_error(0.05, {"scheme.scheme=modern"}, &v_fine);
+  std::printf("Poiseuille (modern): max error %.4f at dr = H/10, %.4f at dr = H/20\n", coarse, fine);
+  EXPECT_LT(fine, 0.03);
+  EXPECT_LT(fine, coarse);
+  EXPECT_LT(v_fine, 0.01);
 }
