@@ -393,7 +393,6 @@ void check_consistency(const Parameters& p, const std::map<std::string, Origin>&
 // the measurements behind each entry). Keys the input sets itself keep its values.
 void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) {
   static const std::vector<std::pair<std::string, std::string>> preset = {
-      {"h_over_dr", "1.0"},
       {"pressure_gradient", "difference"},
       {"gradient_correction", "renormalised"},
       {"laplacian_correction", "renormalised"},
