@@ -49,9 +49,28 @@ def load(run_dir):
                particles=int(summary["fluid"]) + int(summary["edge"]) + int(summary["dummy"]),
                ranks=int(summary.get("ranks", "1")), wall=float(summary["wall_seconds"]),
                steps=int(summary["steps"]), cd=float(forces["cd_mean"]), lr=float(recirc["lr"]))
+    row["cd_drift"] = window_drift(run_dir, float(forces["window_start"]), float(forces["window_end"]))
     row["cd_error"] = (row["cd"] - ref["cd"][0]) / ref["cd"][0]
     row["lr_error"] = (row["lr"] - ref["lr"][0]) / ref["lr"][0]
     return row
+
+
+def window_drift(run_dir, start, end):
+    """Relative change of the mean Cd from the window before the averaging window to the
+    averaging window (the same length): how far the statistic still moves."""
+    length = end - start
+    sums = {0: [0.0, 0], 1: [0.0, 0]}
+    with open(os.path.join(run_dir, "forces.csv")) as f:
+        for r in csv.DictReader(f):
+            t = float(r["t"])
+            k = 0 if start - length <= t < start else 1 if start <= t <= end else None
+            if k is not None:
+                sums[k][0] += float(r["cd"])
+                sums[k][1] += 1
+    if sums[0][1] == 0 or sums[1][1] == 0:
+        return float("nan")
+    before, last = sums[0][0] / sums[0][1], sums[1][0] / sums[1][1]
+    return (last - before) / last
 
 
 def pareto(rows, key):
@@ -66,6 +85,24 @@ def pareto(rows, key):
     return front
 
 
+def observed_orders(done):
+    """Order of convergence of |Cd| and |Lr| error between successive resolutions of one case
+    and scheme: p = log(|e_coarse| / |e_fine|) / log(dr_coarse / dr_fine), the errors taken
+    against the references (so two resolutions give one order)."""
+    lines = []
+    for case in sorted({r["case"] for r in done}):
+        for scheme in sorted({r["scheme"] for r in done}):
+            runs = sorted((r for r in done if r["case"] == case and r["scheme"] == scheme), key=lambda r: -r["dr"])
+            for coarse, fine in zip(runs, runs[1:]):
+                parts = []
+                for key, name in (("cd_error", "Cd"), ("lr_error", "Lr")):
+                    ec, ef = abs(coarse[key]), abs(fine[key])
+                    order = math.log(ec / ef) / math.log(coarse["dr"] / fine["dr"]) if ec > 0 and ef > 0 else float("nan")
+                    parts.append(f"{name} {order:.1f}")
+                lines.append(f"- {case} {scheme}, D/{round(1 / coarse['dr'])} -> D/{round(1 / fine['dr'])}: " + ", ".join(parts))
+    return lines
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -73,26 +110,33 @@ def main():
     rows = [load(d) for d in dirs]
     done = [r for r in rows if r["ok"]]
     front_cd, front_lr = pareto(done, "cd_error"), pareto(done, "lr_error")
-    lines = ["| case | scheme | dr/D | particles | ranks | steps | wall time | Cd | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | scheme | dr/D | particles | ranks | steps | wall time | ms/step | Cd | Cd window drift | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     table = io.StringIO()
     w = csv.writer(table)
-    w.writerow(["case", "scheme", "dr", "particles", "ranks", "steps", "wall_seconds", "cd",
-                "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
+    w.writerow(["case", "scheme", "dr", "particles", "ranks", "steps", "wall_seconds", "ms_per_step", "cd",
+                "cd_window_drift", "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
     for r in sorted(rows, key=lambda r: (r["case"], r["scheme"], -r["dr"])):
         if not r["ok"]:
-            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | - | - | - | - | - | - | - | - | {r['status']} |")
-            w.writerow([r["case"], r["scheme"], r["dr"]] + [""] * 10 + [r["status"]])
+            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | - | - | - | - | - | - | - | - | - | - | {r['status']} |")
+            w.writerow([r["case"], r["scheme"], r["dr"]] + [""] * 12 + [r["status"]])
             continue
         mark = ("yes" if r["run"] in front_cd else "-") + " / " + ("yes" if r["run"] in front_lr else "-")
         lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['particles']} | {r['ranks']} | "
-                     f"{r['steps']} | {r['wall'] / 60:.1f} min | {r['cd']:.3f} | {100 * r['cd_error']:+.1f} % | "
+                     f"{r['steps']} | {r['wall'] / 60:.1f} min | {1000 * r['wall'] / r['steps']:.1f} | {r['cd']:.3f} | "
+                     f"{100 * r['cd_drift']:+.2f} % | {100 * r['cd_error']:+.1f} % | "
                      f"{r['lr']:.3f} | {100 * r['lr_error']:+.1f} % | {mark} |")
         w.writerow([r["case"], r["scheme"], r["dr"], r["particles"], r["ranks"], r["steps"],
-                    f"{r['wall']:.1f}", f"{r['cd']:.5f}", f"{r['cd_error']:.5f}", f"{r['lr']:.5f}",
+                    f"{r['wall']:.1f}", f"{1000 * r['wall'] / r['steps']:.2f}", f"{r['cd']:.5f}",
+                    f"{r['cd_drift']:.5f}", f"{r['cd_error']:.5f}", f"{r['lr']:.5f}",
                     f"{r['lr_error']:.5f}", r["run"] in front_cd, r["run"] in front_lr, r["status"]])
-    md = "\n".join(lines) + "\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
+    md = "\n".join(lines) + "\n\nCd: mean over the averaging window (the steady window); window drift: its change from the " \
+         "window before, of the same length. Lr from the fields averaged over the same window.\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
         f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"
+    orders = observed_orders(done)
+    if orders:
+        md += "\nObserved orders of convergence of the errors (two resolutions give one number, with the " \
+              "run-to-run noise of the steady window in it):\n\n" + "\n".join(orders) + "\n"
     os.makedirs(out_dir, exist_ok=True)
     write_atomically(os.path.join(out_dir, "error_vs_time.md"), md)
     write_atomically(os.path.join(out_dir, "error_vs_time.csv"), table.getvalue())

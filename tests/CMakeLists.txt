@@ -36,3 +36,5 @@ add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli
 add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 # The short stability stress suite: time-step limit, perturbed start, Re up to 1000.
 add_test(NAME cli.stress_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_quick.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR})
+# Error against run time from one command: both schemes, both Re = 20 cases, table and figure.
+add_test(NAME cli.error_vs_time_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_vs_time_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

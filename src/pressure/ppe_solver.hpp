@@ -4,9 +4,11 @@
 //
 // Unknowns: fluid and edge particles. A dummy particle takes its edge particle's pressure
 // (section 2.3), so a dummy neighbour's coefficient goes to its owner's column: the matrix is
-// not symmetric. Rows sum to zero (a periodic closed domain fixes p only up to a constant), so
-// one reference row is replaced by p_ref = 0, and the part of the source that the singular
-// system cannot take is spread uniformly over the domain (see PressureSolver::solve).
+// not symmetric. With scheme.wall_pressure = 'extrapolated' every wall particle is an unknown
+// instead, with an extrapolation row (PressureOptions) in place of a Laplacian row. Rows sum to
+// zero (a periodic closed domain fixes p only up to a constant), so one reference row is
+// replaced by p_ref = 0, and the part of the source that the singular system cannot take is
+// spread uniformly over the divergence rows (see PressureSolver::solve).
 #pragma once
 #include <mpi.h>
 

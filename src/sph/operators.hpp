@@ -4,6 +4,8 @@
 //   Eq. 12  viscous term, Monaghan (1992) or Morris et al. (1997) form (ViscousTerm)
 //   Eq. 13  (div grad p / rho)_a = sum_b A_ab (p_a - p_b),
 //           A_ab = 2 V / rho (r_ab . grad_a W_ab) / (r^2 + eta^2)   (A_ab < 0)
+// With a Renormalisation (sph/gradient_correction.hpp) grad_a W_ab becomes L_a grad_a W_ab in
+// the gradient, the divergence and, optionally, the Laplacian weight.
 // All loops are gathers: row a reads its neighbours and writes only entry a.
 #pragma once
 #include <memory>

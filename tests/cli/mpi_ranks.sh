@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The same case on 1, 2 and 4 MPI ranks (slabs along the channel) gives the same forces to the
 # pressure solver's tolerance, the same particle counts and flow rate; a run written by 2 ranks
-# continues on 1; a blow-up on 2 ranks is reported like one on 1 rank.
+# continues on 1; a blow-up on 2 ranks is reported like one on 1 rank. The same agreement holds
+# for the modern scheme with the extrapolated wall conditions (wall particles as PPE unknowns,
+# their stencils and mirrored velocities across the slab cuts).
 # Usage: mpi_ranks.sh ISPH INPUT
 set -u
 isph=$1
@@ -28,16 +30,17 @@ for ranks in 1 2 4; do
 done
 [ $fail -eq 0 ] || exit 1
 grep -q "ranks: 4 slabs" "$work/r4.log" || { echo "FAIL: 4 ranks did not decompose"; fail=1; }
-for ranks in 2 4; do
+compare() {  # reference_dir other_dir label: counts and per-row forces against the reference
+  local ref=$1 other=$2 label=$3
   for key in fluid edge dummy steps; do
-    a=$(grep "^$key = " "$work/r1/summary.txt"); b=$(grep "^$key = " "$work/r$ranks/summary.txt")
-    [ "$a" = "$b" ] || { echo "FAIL: $ranks ranks: '$b', 1 rank: '$a'"; fail=1; }
+    a=$(grep "^$key = " "$ref/summary.txt"); b=$(grep "^$key = " "$other/summary.txt")
+    [ "$a" = "$b" ] || { echo "FAIL: $label: '$b', 1 rank: '$a'"; fail=1; }
   done
   # Per row, against 1 rank: Cd, Cl and the momentum budget (body and plate forces over the
   # drive, and its residual) to 1e-5 of Cd or of the drive, bulk velocity to 1e-9. The solver
   # tolerance is set to 1e-6 here: the ranks' partial sums and hypre's parallel coarsening
   # change the solution only at that level (measured below 1e-6 over 40 steps).
-  report=$(paste -d, "$work/r1/forces.csv" "$work/r$ranks/forces.csv" | awk -F, '
+  report=$(paste -d, "$ref/forces.csv" "$other/forces.csv" | awk -F, '
     function abs(x) { return x < 0 ? -x : x }
     NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) col[$i] = i; next }
     { cd = abs($col["cd"]); drive = abs($col["drive_x"])
@@ -51,14 +54,21 @@ for ranks in 2 4; do
       rows++ }
     END { printf "%d %.3g %.3g %.3g %.3g\n", rows, m[1], m[2], m[3], (m[4] > m[5] ? (m[4] > m[6] ? m[4] : m[6]) : (m[5] > m[6] ? m[5] : m[6])) }')
   read -r rows max_cd max_cl max_ub max_budget <<<"$report"
-  [ "$rows" -eq 40 ] || { echo "FAIL: $ranks ranks: $rows force rows"; fail=1; }
+  [ "$rows" -eq 40 ] || { echo "FAIL: $label: $rows force rows"; fail=1; }
   summary="max |dCd|/Cd $max_cd, |dCl|/Cd $max_cl, |dU_b| $max_ub, budget forces $max_budget"
   awk -v a="$max_cd" -v b="$max_cl" -v c="$max_ub" -v d="$max_budget" \
     'BEGIN { exit !(a <= 1e-5 && b <= 1e-5 && c <= 1e-9 && d <= 1e-5) }' ||
-    { echo "FAIL: $ranks ranks differ from 1 rank: $summary"; fail=1; }
-  echo "$ranks ranks vs 1 over $rows steps: $summary"
-  [ -s "$work/r$ranks/fields_mean.h5" ] || { echo "FAIL: $ranks ranks wrote no averaged fields"; fail=1; }
+    { echo "FAIL: $label differs from 1 rank: $summary"; fail=1; }
+  echo "$label vs 1 rank over $rows steps: $summary"
+  [ -s "$other/fields_mean.h5" ] || { echo "FAIL: $label wrote no averaged fields"; fail=1; }
+}
+for ranks in 2 4; do compare "$work/r1" "$work/r$ranks" "$ranks ranks"; done
+modern=(scheme.scheme=modern scheme.wall_pressure=extrapolated scheme.wall_velocity=extrapolated)
+for ranks in 1 2; do
+  run "$ranks" "$work/m$ranks" "${modern[@]}" ||
+    { echo "FAIL: modern scheme, $ranks rank(s) exited with $?"; cat "$work/m$ranks.log"; fail=1; }
 done
+[ $fail -eq 0 ] && compare "$work/m1" "$work/m2" "modern scheme, extrapolated walls, 2 ranks"
 # The 2-rank restart file holds the whole state: one rank continues it.
 run 1 "$work/cont" restart.file="$work/r2/restart.h5" time.max_steps=5 ||
   { echo "FAIL: 1 rank could not continue the 2-rank restart"; cat "$work/cont.log"; fail=1; }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The short stress suite (run/stress --quick): every run ends either at its step count or with a
+# The short stress suite (run/stress --quick) on the modern scheme: every run ends either at its step count or with a
 # detected and reported blow-up (never another exit), time steps up to CFL 0.3 and a start
 # perturbed by 0.2 dr run, CFL 0.8 is caught as a blow-up, and every run logs quality.csv.
 # Usage: stress_quick.sh ISPH SOURCE_DIR
@@ -9,7 +9,7 @@ src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
-ISPH="$isph" bash "$src/run/stress" --quick --out "$work" >"$work/log" 2>&1 ||
+ISPH="$isph" bash "$src/run/stress" --quick --out "$work" -- scheme.scheme=modern >"$work/log" 2>&1 ||
   { echo "FAIL: run/stress --quick exited non-zero"; cat "$work/log"; fail=1; }
 table="$work/stress.md"
 [ -f "$table" ] || { echo "FAIL: no stress.md"; cat "$work/log"; exit 1; }

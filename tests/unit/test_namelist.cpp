@@ -120,3 +120,27 @@ TEST(Namelist, UnreadableFileIsAnInputError) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/case.nml: cannot open"), std::string::npos);
   }
 }
+
+// scheme = 'modern' fills the scheme keys of its preset that the input does not set, and a
+// key set in the file or on the command line keeps its value; the resolved parameters (which
+// parameters.nml records) read back to the same run.
+TEST(Namelist, ModernPresetFillsOnlyKeysTheInputLeavesUnset) {
+  const Parameters lee = default_parameters();
+  EXPECT_EQ(lee.scheme.gradient_correction, "none");
+  EXPECT_EQ(lee.scheme.wall_pressure, "copy_normal");
+  const Parameters modern = default_parameters({"scheme.scheme=modern"});
+  EXPECT_EQ(modern.scheme.gradient_correction, "renormalised");
+  EXPECT_EQ(modern.scheme.laplacian_correction, "renormalised");
+  EXPECT_EQ(modern.scheme.wall_pressure, "body_force");
+  EXPECT_EQ(modern.scheme.pressure_gradient, "difference");
+  EXPECT_EQ(modern.scheme.shifting, "xu2009");
+  const auto path = write_case("modern", "&scheme\n scheme = 'modern'\n wall_pressure = 'copy_normal'\n/\n");
+  const Parameters mixed = load_parameters(path, {"scheme.laplacian_correction=none"});
+  EXPECT_EQ(mixed.scheme.wall_pressure, "copy_normal");
+  EXPECT_EQ(mixed.scheme.laplacian_correction, "none");
+  EXPECT_EQ(mixed.scheme.gradient_correction, "renormalised");
+  std::ostringstream out, again;
+  write_parameters(out, mixed);
+  write_parameters(again, load_parameters(write_case("modern_roundtrip", out.str()), {}));
+  EXPECT_EQ(out.str(), again.str());
+}
