@@ -114,7 +114,8 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
           diagonal = options.wall_row_scale;
           entries.emplace_back(sys.column_of[s.owner[a]], -options.wall_row_scale);
         } else {
-          throw std::runtime_error("an edge particle has no fluid neighbour");
+          // An edge particle with no fluid in reach is in no fluid row either: p_w = 0.
+          diagonal = options.wall_row_scale;
         }
         sys.rhs[r] = rhs;
         sys.source_row[r] = 0;
