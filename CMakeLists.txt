@@ -48,6 +48,7 @@ add_library(isph_core STATIC
   src/sph/gradient_correction.cpp
   src/sph/operators.cpp
   src/sph/shifting.cpp
+  src/sph/interpolation.cpp
   src/pressure/ppe_solver.cpp
   src/boundary/walls.cpp
   src/forcing/flow_rate.cpp
@@ -58,6 +59,7 @@ add_library(isph_core STATIC
   src/io/hdf5_io.cpp
   src/diagnostics/field_sampler.cpp
   src/io/output.cpp
+  src/time/initial_field.cpp
   src/time/simulation.cpp
 )
 target_include_directories(isph_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)

@@ -6,7 +6,9 @@ more accurate) marked.
 usage: error_vs_time.py OUT_DIR RUN_DIR [RUN_DIR ...]
 Each RUN_DIR holds a finished run (summary.txt, parameters.nml) and its post-processing
 (force_stats.txt from isph-forces, recirculation.txt from isph-recirculation), and a file
-`label.txt` with three lines: case (circle_re20 | square_re20), scheme label, dr/D.
+`label.txt` with three lines: case (circle_re20 | square_re20), scheme label, dr/D, and an
+optional fourth: the run folder whose final state started this one (run/error_vs_time
+--sequence). The wall time of such a run counts the whole chain of runs it took.
 Writes OUT_DIR/error_vs_time.{md,csv,png} atomically and prints the table. A run that did not
 finish is listed as such, never with numbers.
 """
@@ -30,11 +32,28 @@ REFERENCE = {
 }
 
 
-def load(run_dir):
+def read_label(run_dir):
     with open(os.path.join(run_dir, "label.txt")) as f:
-        case, scheme, dr = [line.strip() for line in f.readlines()[:3]]
+        lines = [line.strip() for line in f.readlines()] + [""]
+    return lines[0], lines[1], float(lines[2]), lines[3]
+
+
+def chain_wall(run_dir):
+    """Wall seconds of the runs before this one in its chain of starts (0 for a fresh start)."""
+    source = read_label(run_dir)[3]
+    if not source:
+        return 0.0
+    summary = key_values(os.path.join(source, "summary.txt"))
+    if "wall_seconds" not in summary:
+        raise SystemExit(f"error_vs_time.py: {run_dir} started from {source}, which has no summary.txt")
+    return float(summary["wall_seconds"]) + chain_wall(source)
+
+
+def load(run_dir):
+    case, scheme, dr, source = read_label(run_dir)
     row = {"run": os.path.basename(run_dir.rstrip("/")), "case": case, "scheme": scheme,
-           "dr": float(dr), "ok": False}
+           "dr": dr, "ok": False, "source": os.path.basename(source.rstrip("/")),
+           "start": f"D/{round(1 / read_label(source)[2])} state" if source else "Poiseuille"}
     status = ""
     if os.path.exists(os.path.join(run_dir, "status.txt")):
         status = open(os.path.join(run_dir, "status.txt")).read().strip()
@@ -47,7 +66,8 @@ def load(run_dir):
     ref = REFERENCE[case]
     row.update(ok=True, status="completed",
                particles=int(summary["fluid"]) + int(summary["edge"]) + int(summary["dummy"]),
-               ranks=int(summary.get("ranks", "1")), wall=float(summary["wall_seconds"]),
+               ranks=int(summary.get("ranks", "1")), own_wall=float(summary["wall_seconds"]),
+               wall=float(summary["wall_seconds"]) + chain_wall(run_dir),
                steps=int(summary["steps"]), cd=float(forces["cd_mean"]), lr=float(recirc["lr"]))
     row["cd_drift"] = window_drift(run_dir, float(forces["window_start"]), float(forces["window_end"]))
     row["cd_error"] = (row["cd"] - ref["cd"][0]) / ref["cd"][0]
@@ -85,21 +105,50 @@ def pareto(rows, key):
     return front
 
 
+def series(done):
+    """Per case and scheme, one run per resolution, coarse to fine: where a resolution has a
+    fresh and a sequenced run, the one the next finer run started from (else the fresh one)."""
+    out = {}
+    for case in sorted({r["case"] for r in done}):
+        for scheme in sorted({r["scheme"] for r in done}):
+            runs = [r for r in done if r["case"] == case and r["scheme"] == scheme]
+            sources = {r["source"] for r in runs}
+            chosen = {}
+            for r in sorted(runs, key=lambda r: (r["run"] not in sources, r["start"] != "Poiseuille")):
+                chosen.setdefault(r["dr"], r)
+            if chosen:
+                out[(case, scheme)] = [chosen[dr] for dr in sorted(chosen, reverse=True)]
+    return out
+
+
 def observed_orders(done):
     """Order of convergence of |Cd| and |Lr| error between successive resolutions of one case
     and scheme: p = log(|e_coarse| / |e_fine|) / log(dr_coarse / dr_fine), the errors taken
-    against the references (so two resolutions give one order)."""
+    against the references (so two resolutions give one order); with three resolutions refined
+    by the same ratio also the reference-free order from the differences of the values,
+    p = log((f1 - f2) / (f2 - f3)) / log(ratio)."""
     lines = []
-    for case in sorted({r["case"] for r in done}):
-        for scheme in sorted({r["scheme"] for r in done}):
-            runs = sorted((r for r in done if r["case"] == case and r["scheme"] == scheme), key=lambda r: -r["dr"])
-            for coarse, fine in zip(runs, runs[1:]):
-                parts = []
-                for key, name in (("cd_error", "Cd"), ("lr_error", "Lr")):
-                    ec, ef = abs(coarse[key]), abs(fine[key])
-                    order = math.log(ec / ef) / math.log(coarse["dr"] / fine["dr"]) if ec > 0 and ef > 0 else float("nan")
-                    parts.append(f"{name} {order:.1f}")
-                lines.append(f"- {case} {scheme}, D/{round(1 / coarse['dr'])} -> D/{round(1 / fine['dr'])}: " + ", ".join(parts))
+    for (case, scheme), runs in series(done).items():
+        for coarse, fine in zip(runs, runs[1:]):
+            parts = []
+            for key, name in (("cd_error", "Cd"), ("lr_error", "Lr")):
+                ec, ef = abs(coarse[key]), abs(fine[key])
+                order = math.log(ec / ef) / math.log(coarse["dr"] / fine["dr"]) if ec > 0 and ef > 0 else float("nan")
+                parts.append(f"{name} {order:.1f}")
+            lines.append(f"- {case} {scheme}, D/{round(1 / coarse['dr'])} -> D/{round(1 / fine['dr'])}: " + ", ".join(parts))
+        for a, b, c in zip(runs, runs[1:], runs[2:]):
+            ratio = a["dr"] / b["dr"]
+            if abs(b["dr"] / c["dr"] - ratio) > 1e-6 * ratio:
+                continue
+            parts = []
+            for key, name in (("cd", "Cd"), ("lr", "Lr")):
+                d1, d2 = a[key] - b[key], b[key] - c[key]
+                if d1 * d2 > 0:
+                    parts.append(f"{name} {math.log(d1 / d2) / math.log(ratio):.1f}")
+                else:
+                    parts.append(f"{name} - (differences change sign: not in the asymptotic range)")
+            lines.append(f"- {case} {scheme}, D/{round(1 / a['dr'])}, D/{round(1 / b['dr'])}, D/{round(1 / c['dr'])}, "
+                         "from the values alone: " + ", ".join(parts))
     return lines
 
 
@@ -110,28 +159,32 @@ def main():
     rows = [load(d) for d in dirs]
     done = [r for r in rows if r["ok"]]
     front_cd, front_lr = pareto(done, "cd_error"), pareto(done, "lr_error")
-    lines = ["| case | scheme | dr/D | particles | ranks | steps | wall time | ms/step | Cd | Cd window drift | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | scheme | dr/D | start | particles | ranks | steps | wall time | ms/step | Cd | Cd window drift | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     table = io.StringIO()
     w = csv.writer(table)
-    w.writerow(["case", "scheme", "dr", "particles", "ranks", "steps", "wall_seconds", "ms_per_step", "cd",
-                "cd_window_drift", "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
-    for r in sorted(rows, key=lambda r: (r["case"], r["scheme"], -r["dr"])):
+    w.writerow(["case", "scheme", "dr", "start", "particles", "ranks", "steps", "wall_seconds", "own_wall_seconds",
+                "ms_per_step", "cd", "cd_window_drift", "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
+    for r in sorted(rows, key=lambda r: (r["case"], r["scheme"], -r["dr"], r["start"])):
         if not r["ok"]:
-            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | - | - | - | - | - | - | - | - | - | - | {r['status']} |")
-            w.writerow([r["case"], r["scheme"], r["dr"]] + [""] * 12 + [r["status"]])
+            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['start']} | - | - | - | - | - | - | - | - | - | - | {r['status']} |")
+            w.writerow([r["case"], r["scheme"], r["dr"], r["start"]] + [""] * 13 + [r["status"]])
             continue
         mark = ("yes" if r["run"] in front_cd else "-") + " / " + ("yes" if r["run"] in front_lr else "-")
-        lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['particles']} | {r['ranks']} | "
-                     f"{r['steps']} | {r['wall'] / 60:.1f} min | {1000 * r['wall'] / r['steps']:.1f} | {r['cd']:.3f} | "
+        wall = f"{r['wall'] / 60:.1f} min"
+        if r["wall"] > r["own_wall"]:
+            wall += f" ({r['own_wall'] / 60:.1f} + {(r['wall'] - r['own_wall']) / 60:.1f} before)"
+        lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['start']} | {r['particles']} | {r['ranks']} | "
+                     f"{r['steps']} | {wall} | {1000 * r['own_wall'] / r['steps']:.1f} | {r['cd']:.3f} | "
                      f"{100 * r['cd_drift']:+.2f} % | {100 * r['cd_error']:+.1f} % | "
                      f"{r['lr']:.3f} | {100 * r['lr_error']:+.1f} % | {mark} |")
-        w.writerow([r["case"], r["scheme"], r["dr"], r["particles"], r["ranks"], r["steps"],
-                    f"{r['wall']:.1f}", f"{1000 * r['wall'] / r['steps']:.2f}", f"{r['cd']:.5f}",
+        w.writerow([r["case"], r["scheme"], r["dr"], r["start"], r["particles"], r["ranks"], r["steps"],
+                    f"{r['wall']:.1f}", f"{r['own_wall']:.1f}", f"{1000 * r['own_wall'] / r['steps']:.2f}", f"{r['cd']:.5f}",
                     f"{r['cd_drift']:.5f}", f"{r['cd_error']:.5f}", f"{r['lr']:.5f}",
                     f"{r['lr_error']:.5f}", r["run"] in front_cd, r["run"] in front_lr, r["status"]])
     md = "\n".join(lines) + "\n\nCd: mean over the averaging window (the steady window); window drift: its change from the " \
-         "window before, of the same length. Lr from the fields averaged over the same window.\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
+         "window before, of the same length. Lr from the fields averaged over the same window. Start: the " \
+         "Poiseuille profile, or the final state of the coarser run named (wall time: this run + the runs before it).\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
         f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"
     orders = observed_orders(done)
     if orders:

@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
                 << omp_get_max_threads() << " OpenMP thread(s), case " << args[0] << std::endl;
     isph::Simulation simulation(params, MPI_COMM_WORLD);
     return simulation.run();
+  } catch (const isph::InputError& e) {
+    // A file the input names does not fit the case (every rank reads it and throws alike).
+    if (rank == 0) std::cerr << "isph: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     // The same on every rank when it comes from the input (restart file, geometry); a fault
     // on one rank alone must not leave the others waiting in a collective call.

@@ -1,10 +1,8 @@
 // Time-averaged fields on a regular grid, accumulated while the solver runs (no snapshots
 // needed): the averaged velocity vectors and axial velocity of the paper's Figs. 3-5, 8 and 9,
 // and the centreline velocity u(x, 0) that gives the recirculation length (postproc/).
-// Fluid-particle velocity and pressure are interpolated to the grid nodes with the SPH kernel
-// weights W(|x - x_b|, h) V_b, either Shepard-normalised (exact for constants) or with the
-// linear moving-least-squares correction of those weights (exact for linear fields; it falls
-// back to Shepard where the fluid neighbourhood is too one-sided to fit a plane). Samples are
+// Fluid-particle velocity and pressure are interpolated to the grid nodes (sph/interpolation:
+// Shepard or linear moving least squares). Samples are
 // summed in blocks of a tenth of the averaging window so that the mean can cover the last
 // `average_window` time units of a run whose end (the steady stop) is not known in advance.
 #pragma once
@@ -15,6 +13,7 @@
 #include "input/parameters.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
+#include "sph/interpolation.hpp"
 
 namespace isph {
 
@@ -26,9 +25,6 @@ struct SamplingGrid {
 
 /// Nodes k * spacing inside [x_lo, x_hi] x [y_lo, y_hi].
 SamplingGrid make_sampling_grid(double spacing, double x_lo, double x_hi, double y_lo, double y_hi);
-
-enum class Interpolation { mls, shepard };
-Interpolation interpolation_from_name(const std::string& name);
 
 /// One block of samples: per-node sums and the number of samples valid at each node.
 struct SampleBlock {

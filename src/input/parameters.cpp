@@ -17,11 +17,7 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-// Where a key's value came from, for messages about consistency rules.
-struct Origin {
-  std::string source = "default";
-  int line = 0;
-};
+using Origin = KeyOrigin;
 
 struct KeySpec {
   std::string group, key, type, default_text, units, doc;
@@ -235,7 +231,12 @@ const std::vector<KeySpec>& key_table() {
       real_key("time", "dt_max", &P::time, &TimeParams::dt_max, 1.0, 0, inf, true, "time",
                "upper bound on dt"),
       string_key("time", "initial_velocity", &P::time, &TimeParams::initial_velocity, "poiseuille",
-                 {"poiseuille", "rest"}, "fluid starts with the Poiseuille profile of U0, or at rest"),
+                 {"poiseuille", "rest", "interpolated"},
+                 "fluid starts with the Poiseuille profile of U0, at rest, or 'interpolated' from "
+                 "time.initial_velocity_file"),
+      string_key("time", "initial_velocity_file", &P::time, &TimeParams::initial_velocity_file, "", {},
+                 "restart.h5 of a run of the same channel and body at any dr whose fluid velocity "
+                 "and pressure start this run (initial_velocity = 'interpolated'; t starts at 0)"),
       real_key("time", "ramp_time", &P::time, &TimeParams::ramp_time, 0.0, 0, inf, false, "time",
                "the bulk velocity target rises as U0 sin^2(pi t / 2 ramp_time) (use with a start "
                "from rest; 0: U0 from the first step)"),
@@ -385,6 +386,14 @@ void check_consistency(const Parameters& p, const std::map<std::string, Origin>&
   }
   if (p.sampling.interval > 0 && p.sampling.x_max <= p.sampling.x_min)
     broken("sampling.x_max", "must exceed sampling.x_min");
+  if (p.time.initial_velocity == "interpolated") {
+    if (p.time.initial_velocity_file.empty())
+      broken("time.initial_velocity", "'interpolated' needs time.initial_velocity_file");
+    if (!std::filesystem::is_regular_file(p.time.initial_velocity_file))
+      broken("time.initial_velocity_file", "no such file: '" + p.time.initial_velocity_file + "'");
+  } else if (!p.time.initial_velocity_file.empty()) {
+    broken("time.initial_velocity_file", "is read only with time.initial_velocity = 'interpolated'");
+  }
   if (!p.restart.file.empty() && !std::filesystem::is_regular_file(p.restart.file))
     broken("restart.file", "no such file: '" + p.restart.file + "'");
 }
@@ -442,10 +451,17 @@ Parameters resolve(const Namelist* file, const std::vector<std::string>& overrid
     p.output.directory = "runs/" + stem;
   }
   check_consistency(p, origins);
+  p.origins = std::move(origins);
   return p;
 }
 
 }  // namespace
+
+void Parameters::reject(const std::string& key, const std::string& message) const {
+  auto it = origins.find(key);
+  const KeyOrigin o = it == origins.end() ? KeyOrigin{} : it->second;
+  throw InputError(o.source, o.line, key, message);
+}
 
 double kernel_support_over_h(const std::string& kernel) { return kernel == "quintic" ? 3.0 : 2.0; }
 

@@ -43,13 +43,20 @@ struct SchemeParams {
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
 };
 
+// Where a key's value came from, for messages about rules between keys.
+struct KeyOrigin {
+  std::string source = "default";
+  int line = 0;
+};
+
 struct TimeParams {
   double t_end;
   double cfl;          // C_cfl in dt <= C_cfl h / max|u|
   double force_coeff;  // C_f in dt <= C_f sqrt(h / max|f|)
   double visc_coeff;   // C_nu in dt <= C_nu h^2 / nu
   double dt_max;
-  std::string initial_velocity;  // 'poiseuille' or 'rest'
+  std::string initial_velocity;  // 'poiseuille', 'rest' or 'interpolated'
+  std::string initial_velocity_file;  // restart.h5 the 'interpolated' start reads
   double ramp_time;              // bulk velocity ramps from 0 to U0 over this time (rest start)
   int sort_interval;             // steps between cell sorts of the particle store
   long max_steps;                // 0: no limit
@@ -121,6 +128,12 @@ struct Parameters {
   }
   double smoothing_length() const { return scheme.h_over_dr * geometry.dr; }
   double domain_length() const { return geometry.upstream_length + geometry.downstream_length; }
+
+  /// Where each key the input set came from (file and line, or command line argument).
+  std::map<std::string, KeyOrigin> origins;
+  /// Throws InputError at `key`'s origin, for rules checked after reading, e.g. a file the
+  /// input names that does not fit the case.
+  [[noreturn]] void reject(const std::string& key, const std::string& message) const;
 };
 
 /// Reads `path`, applies `overrides` (`group.key=value`), checks every key, type, range and

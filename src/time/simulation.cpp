@@ -73,7 +73,12 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
   channel_area_ = params.geometry.channel_height * params.domain_length();
   flow_control_.set_ramp_time(params.time.ramp_time);
   if (params.restart.file.empty()) {
-    set_initial_velocity();
+    if (params.time.initial_velocity == "interpolated") {
+      initial_field_ = interpolate_initial_field(params.time.initial_velocity_file, params, channel_);
+      body_force_ = initial_field_->body_force;
+    } else {
+      set_initial_velocity();
+    }
     next_snapshot_time_ = 0;
     next_restart_time_ = params.output.restart_interval;
   } else {
@@ -466,6 +471,11 @@ int Simulation::run() {
       for (int r = 1; r < decomposition_.ranks(); ++r) std::cout << " " << decomposition_.slab(r).first;
       std::cout << "\n";
     }
+    if (initial_field_)
+      std::cout << "initial field: " << initial_field_->source << " (t = " << initial_field_->source_time
+                << ", dr = " << initial_field_->source_dr << ") interpolated to "
+                << initial_field_->interpolated << " fluid particles, " << initial_field_->at_rest
+                << " outside its fluid start at rest\n";
     std::cout << "output: " << out.directory() << std::endl;
   }
   const double start = omp_get_wtime(), t_start = time_;

@@ -22,6 +22,7 @@
 #include "pressure/ppe_solver.hpp"
 #include "sph/operators.hpp"
 #include "sph/shifting.hpp"
+#include "time/initial_field.hpp"
 #include "util/stage_timer.hpp"
 
 namespace isph {
@@ -103,7 +104,7 @@ private:
   void move_particles();    // Eq. 9, periodic wrap in x
   void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
 
-  void set_initial_velocity();
+  void set_initial_velocity();  // time.initial_velocity 'poiseuille' or 'rest'
   void restore(const RestartState& state);
 
   Parameters params_;
@@ -147,6 +148,7 @@ private:
   std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)
   ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)
   StepReport report_;
+  std::optional<InitialField> initial_field_;  // where an 'interpolated' start came from
 };
 
 }  // namespace isph

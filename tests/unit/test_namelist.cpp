@@ -95,6 +95,12 @@ TEST(Namelist, ErrorsNameFileLineAndKey) {
       {"unclosed", "&geometry\n body = 'circle'\n", "group '&geometry' is not closed"},
       {"no_group", "body = 'circle'\n", ":1: expected a group header"},
       {"missing_restart", "&restart\n file = 'nowhere.h5'\n/\n", ":2: key 'restart.file': no such file"},
+      {"interpolated_without_file", "&time\n initial_velocity = 'interpolated'\n/\n",
+       ":2: key 'time.initial_velocity': 'interpolated' needs time.initial_velocity_file"},
+      {"missing_initial_file", "&time\n initial_velocity = 'interpolated'\n initial_velocity_file = 'nowhere.h5'\n/\n",
+       ":3: key 'time.initial_velocity_file': no such file"},
+      {"initial_file_unused", "&time\n\n initial_velocity_file = 'nowhere.h5'\n/\n",
+       ":3: key 'time.initial_velocity_file': is read only with time.initial_velocity = 'interpolated'"},
   };
   for (const auto& c : cases) {
     const std::string message = load_error(c.name, c.text);
