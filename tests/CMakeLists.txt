@@ -35,7 +35,7 @@ add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.s
 add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/postproc_pipeline.sh $<TARGET_FILE:isph> $<TARGET_FILE_DIR:isph-forces> ${CMAKE_SOURCE_DIR})
 # The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
 add_test(NAME cli.initial_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/initial_field.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
-set_tests_properties(cli.initial_field PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+add_test(NAME cli.wall_limit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wall_limit.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 # The short stability stress suite: time-step limit, perturbed start, Re up to 1000.
 add_test(NAME cli.stress_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_quick.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR})

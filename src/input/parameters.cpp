@@ -244,6 +244,9 @@ const std::vector<KeySpec>& key_table() {
                   "steps between reorderings of the particles by cell"),
       integer_key("time", "max_steps", &P::time, &TimeParams::max_steps, 0, 0, 1e12, "steps",
                   "stop after this many steps (0: no limit)"),
+      real_key("time", "wall_limit", &P::time, &TimeParams::wall_limit, 0.0, 0, inf, false, "s",
+               "end the run cleanly (restart, averages, summary) after the step that passes this "
+               "much wall-clock time, to continue it later with restart.file (0: no limit)"),
       logical_key("steady", "enabled", &P::steady, &SteadyParams::enabled, true,
                   "stop once Cd, Cl and the bulk velocity are steady"),
       real_key("steady", "window", &P::steady, &SteadyParams::window, 5.0, 0, inf, true, "time",

@@ -60,6 +60,7 @@ struct TimeParams {
   double ramp_time;              // bulk velocity ramps from 0 to U0 over this time (rest start)
   int sort_interval;             // steps between cell sorts of the particle store
   long max_steps;                // 0: no limit
+  double wall_limit;             // seconds of wall time after which the run ends cleanly; 0: none
 };
 
 struct SteadyParams {

@@ -550,6 +550,12 @@ int Simulation::run() {
       end = RunEnd::steady;
       break;
     }
+    // The slowest rank's clock decides, so that every rank leaves the loop after the same step.
+    if (params_.time.wall_limit > 0 && decomposition_.max(elapsed) >= params_.time.wall_limit) {
+      end = RunEnd::wall_limit;
+      reason = "reached wall_limit = " + format_seconds(params_.time.wall_limit);
+      break;
+    }
   }
 
   {
@@ -573,7 +579,11 @@ int Simulation::run() {
   const std::int64_t steps = step_ - first_step;
   std::ostringstream summary;
   summary << std::setprecision(8);
-  summary << "end = " << (end == RunEnd::steady ? "steady" : end == RunEnd::t_end ? "t_end" : "max_steps")
+  summary << "end = "
+          << (end == RunEnd::steady        ? "steady"
+              : end == RunEnd::t_end       ? "t_end"
+              : end == RunEnd::wall_limit  ? "wall_limit"
+                                           : "max_steps")
           << "\nreason = " << reason << "\nt = " << time_ << "\nsteps = " << steps
           << "\nfluid = " << global_fluid_ << "\nedge = " << global_edge_
           << "\ndummy = " << global_dummy_
