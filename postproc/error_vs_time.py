@@ -61,6 +61,8 @@ def load(run_dir):
     forces = key_values(os.path.join(run_dir, "force_stats.txt"))
     recirc = key_values(os.path.join(run_dir, "recirculation.txt"))
     if not status.startswith("completed") or "cd_mean" not in forces or "lr" not in recirc:
+        if not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
+            status = "stopped before its end (killed: forces.csv.part only, no statistics)"
         row["status"] = status or "not run"
         return row
     ref = REFERENCE[case]
