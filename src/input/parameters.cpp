@@ -353,12 +353,8 @@ bool is_multiple(double length, double dr) {
 }
 
 // Rules that tie keys together, each reported at the key whose value breaks it.
-void check_consistency(const Parameters& p, const std::map<std::string, Origin>& origins) {
-  auto broken = [&](const std::string& key, const std::string& message) {
-    auto it = origins.find(key);
-    const Origin o = it == origins.end() ? Origin{} : it->second;
-    throw InputError(o.source, o.line, key, message);
-  };
+void check_consistency(const Parameters& p) {
+  auto broken = [&](const std::string& key, const std::string& message) { p.reject(key, message); };
   const auto& g = p.geometry;
   if (!is_multiple(g.channel_height, g.dr))
     broken("geometry.dr", "channel_height must be a whole number of dr");
@@ -453,8 +449,8 @@ Parameters resolve(const Namelist* file, const std::vector<std::string>& overrid
     const std::string stem = path.empty() ? "default" : std::filesystem::path(path).stem().string();
     p.output.directory = "runs/" + stem;
   }
-  check_consistency(p, origins);
   p.origins = std::move(origins);
+  check_consistency(p);
   return p;
 }
 
