@@ -38,6 +38,11 @@ def read_label(run_dir):
     return lines[0], lines[1], float(lines[2]), lines[3]
 
 
+def run_wall(summary):
+    """Wall seconds of a run over all its legs (continuations in its folder)."""
+    return float(summary.get("total_wall_seconds", summary["wall_seconds"]))
+
+
 def chain_wall(run_dir):
     """Wall seconds of the runs before this one in its chain of starts (0 for a fresh start)."""
     source = read_label(run_dir)[3]
@@ -46,7 +51,7 @@ def chain_wall(run_dir):
     summary = key_values(os.path.join(source, "summary.txt"))
     if "wall_seconds" not in summary:
         raise SystemExit(f"error_vs_time.py: {run_dir} started from {source}, which has no summary.txt")
-    return float(summary["wall_seconds"]) + chain_wall(source)
+    return run_wall(summary) + chain_wall(source)
 
 
 def load(run_dir):
@@ -60,17 +65,23 @@ def load(run_dir):
     summary = key_values(os.path.join(run_dir, "summary.txt"))
     forces = key_values(os.path.join(run_dir, "force_stats.txt"))
     recirc = key_values(os.path.join(run_dir, "recirculation.txt"))
-    if not status.startswith("completed") or "cd_mean" not in forces or "lr" not in recirc:
-        if not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
-            status = "stopped before its end (killed: forces.csv.part only, no statistics)"
+    limited = "reached wall_limit" in status
+    if not status.startswith("completed") or limited or "cd_mean" not in forces or "lr" not in recirc:
+        if limited:
+            status = (f"stopped at the wall limit at t = {float(summary['t']):.1f} after "
+                      f"{run_wall(summary) / 60:.0f} min (the same command continues it)")
+        elif not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
+            restart = os.path.exists(os.path.join(run_dir, "restart.h5"))
+            status = "stopped before its end (killed: forces.csv.part only, no statistics" + \
+                     ("; the same command continues it from its restart.h5)" if restart else ")")
         row["status"] = status or "not run"
         return row
     ref = REFERENCE[case]
     row.update(ok=True, status="completed",
                particles=int(summary["fluid"]) + int(summary["edge"]) + int(summary["dummy"]),
-               ranks=int(summary.get("ranks", "1")), own_wall=float(summary["wall_seconds"]),
-               wall=float(summary["wall_seconds"]) + chain_wall(run_dir),
-               steps=int(summary["steps"]), cd=float(forces["cd_mean"]), lr=float(recirc["lr"]))
+               ranks=int(summary.get("ranks", "1")), own_wall=run_wall(summary),
+               wall=run_wall(summary) + chain_wall(run_dir),
+               steps=int(summary.get("total_steps", summary["steps"])), cd=float(forces["cd_mean"]), lr=float(recirc["lr"]))
     row["cd_drift"] = window_drift(run_dir, float(forces["window_start"]), float(forces["window_end"]))
     row["cd_error"] = (row["cd"] - ref["cd"][0]) / ref["cd"][0]
     row["lr_error"] = (row["lr"] - ref["lr"][0]) / ref["lr"][0]

@@ -33,9 +33,11 @@ add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.s
 # The post-processing chain on a small run recorded by the test: force statistics, spectrum,
 # recirculation length, figures and the Table 1 tool.
 add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/postproc_pipeline.sh $<TARGET_FILE:isph> $<TARGET_FILE_DIR:isph-forces> ${CMAKE_SOURCE_DIR})
-# The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
+# Starting from a coarser run's state; ending at a wall-clock limit; continuing in place.
 add_test(NAME cli.initial_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/initial_field.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 add_test(NAME cli.wall_limit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wall_limit.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
+add_test(NAME cli.continue_in_place COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continue_in_place.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
+# The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
 add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 # The short stability stress suite: time-step limit, perturbed start, Re up to 1000.
 add_test(NAME cli.stress_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_quick.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR})

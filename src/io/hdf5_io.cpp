@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <functional>
 #include <stdexcept>
 
@@ -141,6 +142,7 @@ void write_restart(const std::string& path, const RestartState& st) {
     write_scalar(file, "next_snapshot_time", st.next_snapshot_time);
     write_scalar(file, "snapshot_index", st.snapshot_index);
     write_scalar(file, "next_restart_time", st.next_restart_time);
+    write_scalar(file, "wall_seconds", st.wall_seconds);
     std::vector<double> t, cd, cl, bulk, force;
     for (const auto& h : st.steady_history) {
       t.push_back(h.t); cd.push_back(h.cd); cl.push_back(h.cl);
@@ -217,6 +219,19 @@ void read_averaged_fields(const std::string& path, SamplingGrid& grid, AveragedF
   f.t_last = read_scalar<double>(file.id, "t_last", path);
 }
 
+SnapshotHeader read_snapshot_header(const std::string& path) {
+  QuietHdf5 quiet;
+  Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (file.id < 0) throw std::runtime_error(path + ": not an HDF5 file");
+  SnapshotHeader h;
+  h.time = read_scalar<double>(file.id, "time", path);
+  Handle set{H5Dopen2(file.id, "x", H5P_DEFAULT), H5Dclose};
+  if (set.id < 0) throw std::runtime_error(path + ": no dataset 'x'");
+  Handle space{H5Dget_space(set.id), H5Sclose};
+  h.particles = static_cast<std::size_t>(std::max<hssize_t>(H5Sget_simple_extent_npoints(space.id), 0));
+  return h;
+}
+
 RestartState read_restart(const std::string& path) {
   QuietHdf5 quiet;
   Handle file{H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
@@ -255,6 +270,9 @@ RestartState read_restart(const std::string& path) {
   st.next_snapshot_time = read_scalar<double>(file.id, "next_snapshot_time", path);
   st.snapshot_index = read_scalar<std::int64_t>(file.id, "snapshot_index", path);
   st.next_restart_time = read_scalar<double>(file.id, "next_restart_time", path);
+  // Restart files written before the run's wall time was carried: the legs before count 0 s.
+  if (H5Lexists(file.id, "wall_seconds", H5P_DEFAULT) > 0)
+    st.wall_seconds = read_scalar<double>(file.id, "wall_seconds", path);
   const auto t = read_array<double>(file.id, "steady_t", path);
   const auto cd = read_array<double>(file.id, "steady_cd", path);
   const auto cl = read_array<double>(file.id, "steady_cl", path);

@@ -22,12 +22,20 @@ struct RestartState {
   double next_snapshot_time = 0;
   std::int64_t snapshot_index = 0;
   double next_restart_time = 0;
+  double wall_seconds = 0;  // wall-clock seconds of the run up to this state, over all its legs
   std::vector<SteadySample> steady_history;
   std::vector<SampleBlock> sampling_blocks;  // sums of the time-averaged fields
 };
 
 /// Writes a snapshot file (atomically).
 void write_snapshot(const std::string& path, const ParticleStore& particles, double time);
+
+struct SnapshotHeader {
+  double time = 0;
+  std::size_t particles = 0;
+};
+/// The time and particle count of a snapshot file; throws std::runtime_error naming the file.
+SnapshotHeader read_snapshot_header(const std::string& path);
 
 void write_restart(const std::string& path, const RestartState& state);
 

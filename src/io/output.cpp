@@ -1,5 +1,6 @@
 #include "io/output.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -11,31 +12,100 @@
 
 namespace isph {
 
-RunOutput::RunOutput(const Parameters& params, bool writer)
+namespace {
+std::string snapshot_name(std::int64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snap_%06lld.h5", static_cast<long long>(index));
+  return name;
+}
+}  // namespace
+
+RunOutput::RunOutput(const Parameters& params, bool writer, const Continuation& from)
     : dir_(params.output.directory), writer_(writer), budget_(params.output.momentum_budget) {
   if (!writer_) return;
+  const bool in_place = continues_in_place(params);
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("cannot create output folder " + dir_ + ": " + ec.message());
+  std::string forces_header =
+      "step,t,dt,cd,cl,cd_p,cd_v,cl_p,cl_v,body_force,bulk_velocity,max_speed,"
+      "ppe_iterations,ppe_residual,wall_seconds";
+  if (budget_) forces_header += ",drive_x,body_x,plates_x,budget_residual";
+  std::string quality_header;
+  if (params.output.quality_interval > 0)
+    quality_header = "step,t,kernel_sum_min,kernel_sum_max,kernel_sum_rms,min_spacing,"
+                     "divergence_rms,divergence_max";
+  // Both histories are read (and checked) before anything in the folder changes, so that one
+  // that cannot be extended leaves the folder as it was.
+  const auto forces_rows = in_place ? earlier_rows("forces.csv", forces_header, from.step)
+                                    : std::vector<std::string>{};
+  const auto quality_rows = in_place && !quality_header.empty()
+                                ? earlier_rows("quality.csv", quality_header, from.step)
+                                : std::vector<std::string>{};
+  for (std::int64_t i = 0; in_place && i < from.snapshot_index; ++i) {
+    const std::string name = snapshot_name(i);
+    if (!std::filesystem::exists(dir_ + "/" + name)) continue;
+    const SnapshotHeader h = read_snapshot_header(dir_ + "/" + name);
+    snapshots_.push_back({name, h.time, h.particles});
+  }
+  start_history(forces_, "forces.csv", forces_header, forces_rows);
+  forces_ << std::setprecision(10);
+  if (!quality_header.empty()) {
+    start_history(quality_, "quality.csv", quality_header, quality_rows);
+    quality_ << std::setprecision(8);
+  }
   std::ostringstream nml;
   nml << "! isph " << code_version << "\n! resolved parameters of the run from '"
       << params.input_path << "' (defaults included)\n";
   write_parameters(nml, params);
   write_text_atomically(dir_ + "/parameters.nml", nml.str());
-  std::remove((dir_ + "/status.txt").c_str());
-  forces_.open(dir_ + "/forces.csv.part", std::ios::trunc);
-  if (!forces_) throw std::runtime_error("cannot write " + dir_ + "/forces.csv.part");
-  forces_ << "step,t,dt,cd,cl,cd_p,cd_v,cl_p,cl_v,body_force,bulk_velocity,max_speed,"
-             "ppe_iterations,ppe_residual,wall_seconds";
-  if (budget_) forces_ << ",drive_x,body_x,plates_x,budget_residual";
-  forces_ << "\n" << std::setprecision(10);
-  if (params.output.quality_interval > 0) {
-    quality_.open(dir_ + "/quality.csv.part", std::ios::trunc);
-    if (!quality_) throw std::runtime_error("cannot write " + dir_ + "/quality.csv.part");
-    quality_ << "step,t,kernel_sum_min,kernel_sum_max,kernel_sum_rms,min_spacing,divergence_rms,"
-                "divergence_max\n"
-             << std::setprecision(8);
+  for (const char* stale : {"status.txt", "summary.txt"}) std::remove((dir_ + "/" + stale).c_str());
+  if (!snapshots_.empty()) write_xdmf();
+}
+
+bool RunOutput::continues_in_place(const Parameters& params) {
+  if (params.restart.file.empty()) return false;
+  std::error_code ec;
+  const auto folder = std::filesystem::absolute(params.restart.file).parent_path();
+  return std::filesystem::equivalent(folder, params.output.directory, ec) && !ec;
+}
+
+std::vector<std::string> RunOutput::earlier_rows(const std::string& name,
+                                                 const std::string& header,
+                                                 std::int64_t last_step) const {
+  const std::string path = dir_ + "/" + name;
+  // A .part is the newer: a leg that had started from the finished file was killed.
+  const std::string earlier = std::filesystem::exists(path + ".part") ? path + ".part" : path;
+  std::vector<std::string> rows;
+  std::ifstream in(earlier);
+  std::string line;
+  if (!in || !std::getline(in, line)) return rows;
+  if (line != header)
+    throw std::runtime_error("cannot continue " + earlier + " in place: its columns are not this "
+                             "run's (" + line + ")");
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  while (std::getline(in, line)) {
+    // A row cut short by a kill, or a step after the restart, is not part of this history.
+    const auto comma = line.find(',');
+    if (comma == std::string::npos || std::count(line.begin(), line.end(), ',') != columns) continue;
+    try {
+      if (std::stoll(line.substr(0, comma)) <= last_step) rows.push_back(line);
+    } catch (const std::exception&) {
+    }
   }
+  return rows;
+}
+
+void RunOutput::start_history(std::ofstream& file, const std::string& name,
+                              const std::string& header, const std::vector<std::string>& rows) {
+  const std::string path = dir_ + "/" + name, part = path + ".part";
+  file.open(part, std::ios::trunc);
+  if (!file) throw std::runtime_error("cannot write " + part);
+  file << header << '\n';
+  for (const std::string& row : rows) file << row << '\n';
+  file.flush();
+  if (!file) throw std::runtime_error("cannot write " + part);
+  std::remove(path.c_str());  // an earlier finished file: this run's history is the .part now
 }
 
 RunOutput::~RunOutput() {
@@ -62,8 +132,7 @@ void RunOutput::quality_row(std::int64_t step, double t, const std::array<double
 
 void RunOutput::snapshot(const ParticleStore& s, double time, std::int64_t index) {
   if (!writer_) return;
-  char name[32];
-  std::snprintf(name, sizeof name, "snap_%06lld.h5", static_cast<long long>(index));
+  const std::string name = snapshot_name(index);
   write_snapshot(dir_ + "/" + name, s, time);
   snapshots_.push_back({name, time, s.size()});
   write_xdmf();

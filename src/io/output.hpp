@@ -5,6 +5,11 @@
 //   restart.h5       the latest restart state; restart_last_good.h5 after a blow-up
 //   fields_mean.h5   time-averaged grid fields (sampling.interval > 0), fields_mean.xmf
 //   status.txt       how the run ended; summary.txt the final numbers (key = value)
+// A run continued from a restart.h5 in its own output folder continues there: forces.csv and
+// quality.csv keep their rows up to the restart's step (rows written after that restart was
+// taken, by a leg that went on and was killed or limited, are dropped) and snapshots.xmf keeps
+// the snapshots before it, so the folder holds one history as if the run had never stopped.
+// Continued into another folder, a run's files there start at the restart.
 #pragma once
 #include <array>
 #include <fstream>
@@ -26,9 +31,17 @@ struct ForceRow {
 
 class RunOutput {
 public:
+  /// The state a run starts from (a restart file, else step 0): its step and next snapshot index.
+  struct Continuation {
+    std::int64_t step = 0;
+    std::int64_t snapshot_index = 0;
+  };
   /// Creates the folder and writes parameters.nml. With `writer` false (MPI ranks other than
-  /// 0, whose data reaches rank 0 by gathers) nothing is ever written.
-  RunOutput(const Parameters& params, bool writer);
+  /// 0, whose data reaches rank 0 by gathers) nothing is ever written. Throws
+  /// std::runtime_error when a continuation in place finds a history it cannot extend.
+  RunOutput(const Parameters& params, bool writer, const Continuation& from);
+  /// Whether restart.file lies in output.directory (the run continues its own history).
+  static bool continues_in_place(const Parameters& params);
   ~RunOutput();
   void force_row(const ForceRow& row);
   /// One row of quality.csv: kernel_sum_min, kernel_sum_max, kernel_sum_rms, min_spacing,
@@ -43,6 +56,12 @@ public:
 
 private:
   void write_xdmf();
+  /// The rows of the folder's earlier `name` (else name.part) up to step `last_step`.
+  std::vector<std::string> earlier_rows(const std::string& name, const std::string& header,
+                                        std::int64_t last_step) const;
+  /// Opens DIR/name.part with `header` and `rows`; removes an earlier finished DIR/name.
+  void start_history(std::ofstream& file, const std::string& name, const std::string& header,
+                     const std::vector<std::string>& rows);
   std::string dir_;
   bool writer_;
   bool budget_;

@@ -117,6 +117,7 @@ void Simulation::restore(const RestartState& st) {
   next_snapshot_time_ = st.next_snapshot_time;
   snapshot_index_ = st.snapshot_index;
   next_restart_time_ = st.next_restart_time;
+  wall_before_ = st.wall_seconds;
   steady_.restore(st.steady_history);
   sampler_.restore(st.sampling_blocks);
 }
@@ -136,6 +137,7 @@ RestartState Simulation::restart_state() {
   st.next_snapshot_time = next_snapshot_time_;
   st.snapshot_index = snapshot_index_;
   st.next_restart_time = next_restart_time_;
+  st.wall_seconds = wall_before_ + (leg_start_wtime_ < 0 ? 0 : omp_get_wtime() - leg_start_wtime_);
   st.steady_history = steady_.samples();
   st.sampling_blocks = sampler_.blocks();
   return st;
@@ -463,7 +465,7 @@ double peak_memory_mib() {
 int Simulation::run() {
   // Rank 0 writes every file and line; the others send it their particles when it does.
   const bool root = decomposition_.rank() == 0;
-  RunOutput out(params_, root);
+  RunOutput out(params_, root, {step_, snapshot_index_});
   if (root) {
     print_particle_counts(std::cout, params_, global_fluid_, global_edge_, global_dummy_);
     if (decomposition_.distributed()) {
@@ -479,6 +481,7 @@ int Simulation::run() {
     std::cout << "output: " << out.directory() << std::endl;
   }
   const double start = omp_get_wtime(), t_start = time_;
+  leg_start_wtime_ = start;
   double next_progress = start + params_.output.progress_interval;
   const double snapshot_every = params_.output.snapshot_interval;
   auto write_snapshot_if_due = [&] {
@@ -516,7 +519,7 @@ int Simulation::run() {
       ScopedStage timer(times_, Stage::io);
       ForceRow row{step_, time_, r.dt, c.x(), c.y(), c.pressure_x, c.viscous_x, c.pressure_y,
                    c.viscous_y, r.body_force, r.bulk_velocity, r.max_speed, r.ppe.iterations,
-                   r.ppe.relative_residual, elapsed, 0, 0, 0, 0};
+                   r.ppe.relative_residual, wall_before_ + elapsed, 0, 0, 0, 0};
       if (params_.output.momentum_budget) {
         row.drive_x = r.body_force * mass_ * static_cast<double>(global_fluid_);
         row.body_x = r.body.x();
@@ -592,7 +595,9 @@ int Simulation::run() {
           << "\ncd_pressure = " << c.pressure_x << "\ncd_viscous = " << c.viscous_x
           << "\ncl_pressure = " << c.pressure_y << "\ncl_viscous = " << c.viscous_y
           << "\nbody_force = " << report_.body_force << "\nbulk_velocity = " << report_.bulk_velocity
-          << "\nwall_seconds = " << elapsed << "\nranks = " << decomposition_.ranks()
+          << "\nwall_seconds = " << elapsed << "\ntotal_steps = " << step_
+          << "\ntotal_wall_seconds = " << wall_before_ + elapsed
+          << "\nranks = " << decomposition_.ranks()
           << "\nthreads = " << omp_get_max_threads()
           << "\npeak_memory_mib = " << memory_mib << "\nmemory_mib_particles = " << particles_mib
           << "\nmemory_mib_neighbour_list = " << neighbours_mib

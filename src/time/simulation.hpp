@@ -140,6 +140,8 @@ private:
   double next_snapshot_time_ = 0;
   std::int64_t snapshot_index_ = 0;
   double next_restart_time_ = 0;
+  double wall_before_ = 0;     // wall seconds of the legs before this one (restart file)
+  double leg_start_wtime_ = -1;  // omp_get_wtime() at the start of run(); -1 before it
 
   // Work arrays of the step.
   double dt_ = 0;

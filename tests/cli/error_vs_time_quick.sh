@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # run/error_vs_time --quick from a build: both schemes (shipped, modern) on both cases run, and
 # the table, CSV and PNG are written with one row per case x scheme (numbers, or the reason a
-# row has none: the quick runs are 3 time units, too short for a steady wake).
+# row has none: the quick runs are 3 time units, too short for a steady wake). The runs are
+# first stopped by --wall-limit after their first step (the table says so), then the same
+# command without it continues each in its folder to its end: one row per step, from step 1.
 # Usage: error_vs_time_quick.sh BUILD_DIR SOURCE_DIR
 set -u
 build=$1
@@ -9,8 +11,14 @@ src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
+ISPH_BUILD="$build" bash "$src/run/error_vs_time" --quick --wall-limit 1e-6 --out "$work" >"$work/log" 2>&1 ||
+  { echo "FAIL: run/error_vs_time --quick --wall-limit exited non-zero"; cat "$work/log"; exit 1; }
+[ "$(grep -c "stopped at the wall limit at t = 0.0 .*the same command continues it" "$work/error_vs_time.md")" = 4 ] ||
+  { echo "FAIL: the table should show 4 runs stopped at the wall limit"; cat "$work/error_vs_time.md"; fail=1; }
 ISPH_BUILD="$build" bash "$src/run/error_vs_time" --quick --out "$work" >"$work/log" 2>&1 ||
   { echo "FAIL: run/error_vs_time --quick exited non-zero"; cat "$work/log"; exit 1; }
+[ "$(grep -c "continuing .* from its restart.h5" "$work/log")" = 4 ] ||
+  { echo "FAIL: the second call should continue the 4 runs"; fail=1; }
 for f in error_vs_time.md error_vs_time.csv error_vs_time.png; do
   [ -s "$work/$f" ] || { echo "FAIL: no $f"; fail=1; }
 done
@@ -18,8 +26,11 @@ for case in circle_re20 square_re20; do
   for scheme in shipped modern; do
     grep -q "^| $case | $scheme | 0.1 | " "$work/error_vs_time.md" ||
       { echo "FAIL: no row for $case $scheme"; fail=1; }
-    grep -q "^completed" "$work/${case}_${scheme}_dr0.1/status.txt" ||
+    run=$work/${case}_${scheme}_dr0.1
+    grep -q "^completed: reached t_end" "$run/status.txt" ||
       { echo "FAIL: $case $scheme did not complete"; fail=1; }
+    awk -F, 'NR > 1 && $1 != NR - 1 { bad = 1 } END { exit bad || NR < 3 }' "$run/forces.csv" ||
+      { echo "FAIL: $case $scheme: forces.csv is not one row per step from step 1"; fail=1; }
   done
 done
 [ $fail -eq 0 ] && echo "ok" && cat "$work/error_vs_time.md"
