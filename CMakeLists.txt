@@ -27,15 +27,14 @@ add_library(hypre::hypre INTERFACE IMPORTED)
 target_include_directories(hypre::hypre INTERFACE ${HYPRE_INCLUDE_DIR})
 target_link_libraries(hypre::hypre INTERFACE ${HYPRE_LIBRARY} MPI::MPI_C)
 
-# Code version recorded in every run's output folder.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE ISPH_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT ISPH_GIT_VERSION)
-  set(ISPH_GIT_VERSION "unknown")
-endif()
-configure_file(src/version.hpp.in ${CMAKE_BINARY_DIR}/generated/version.hpp @ONLY)
+# Code version recorded in every run's output folder, refreshed at every build.
+set(ISPH_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/version.hpp)
+add_custom_target(isph_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DVERSION_IN=${CMAKE_SOURCE_DIR}/src/version.hpp.in -DVERSION_OUT=${ISPH_VERSION_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${ISPH_VERSION_HEADER}
+  COMMENT "code version")
 
 add_library(isph_core STATIC
   src/input/namelist.cpp
@@ -63,6 +62,7 @@ add_library(isph_core STATIC
   src/time/simulation.cpp
 )
 target_include_directories(isph_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(isph_core isph_version)
 target_include_directories(isph_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(isph_core PUBLIC OpenMP::OpenMP_CXX MPI::MPI_CXX hypre::hypre ${HDF5_C_LIBRARIES})
 
