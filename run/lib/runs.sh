@@ -1,0 +1,53 @@
+# Shared by the run/ scripts that run solver cases one after another on all cores (sourced,
+# not run): what a scheme label stands for, whether a run has ended, and running a case or
+# reusing / continuing the run already in its folder.
+# The caller sets: build (a build folder with isph), ranks (MPI ranks), rerun (0/1) and
+# limit_keys (keys that bound a leg, e.g. time.wall_limit=S output.restart_interval=T: not
+# part of a run's settings, since they do not change the physics).
+
+all_cores() {  # the machine's cores (nproc alone would follow an exported OMP_NUM_THREADS)
+  env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc
+}
+
+scheme_keys() {  # the namelist keys each scheme label stands for (on top of the case file)
+  case "$1" in
+    shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
+    lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
+    modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012)" >&2; return 2 ;;
+  esac
+}
+
+run_ended() {  # the run in folder $1 has reached its end (not stopped by a wall limit, not killed)
+  grep -q "^completed" "$1/status.txt" 2>/dev/null && ! grep -q "reached wall_limit" "$1/status.txt"
+}
+
+# run_case LABEL DIR CASE_FILE KEYS: reuses the run in DIR if it ended with the same settings
+# (ranks, case file, keys; recorded in DIR/settings.txt); continues it in DIR from its
+# restart.h5 if it stopped at a wall limit or was killed after a restart; else runs it afresh.
+# The log is DIR.log (appended to by a continuation). Returns 0 even when the run fails: the
+# caller's table reports the run by its status.txt.
+run_case() {
+  local label=$1 dir=$2 case_file=$3 keys=$4
+  local settings="ranks=$ranks $case_file $keys" status same=0
+  status=$(cat "$dir/status.txt" 2>/dev/null || true)
+  [ "$rerun" -eq 0 ] && [ -f "$dir/settings.txt" ] && [ "$(cat "$dir/settings.txt")" = "$settings" ] && same=1
+  local launch=(env OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+                mpirun -np "$ranks" --bind-to none "$build/isph" "$root/$case_file")
+  if [ $same -eq 1 ] && run_ended "$dir"; then
+    echo "$label: reusing $dir"
+  elif [ $same -eq 1 ] && [ -f "$dir/restart.h5" ] && { [ -z "$status" ] || [[ $status == *"reached wall_limit"* ]]; }; then
+    echo "$label: continuing $dir from its restart.h5"
+    # shellcheck disable=SC2086
+    "${launch[@]}" $keys $limit_keys restart.file="$dir/restart.h5" output.directory="$dir" \
+      >>"$dir.log" 2>&1 || echo "$label: failed (see $dir.log)"
+  else
+    echo "$label: running ($settings)"
+    rm -rf "$dir"
+    # shellcheck disable=SC2086
+    "${launch[@]}" $keys $limit_keys output.directory="$dir" >"$dir.log" 2>&1 ||
+      echo "$label: failed (see $dir.log)"
+    [ -d "$dir" ] && echo "$settings" >"$dir/settings.txt"
+  fi
+  return 0
+}
