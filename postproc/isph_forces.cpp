@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const isph::Parameters p = isph::load_parameters(dir + "/parameters.nml", {"restart.file="});
+    const isph::Parameters p = isph::load_run_parameters(dir);
     const Table forces = read_csv(dir + "/forces.csv");
     const auto summary = read_key_values(dir + "/summary.txt");
     const auto& t = forces.at("t");

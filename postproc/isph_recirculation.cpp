@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const isph::Parameters p = isph::load_parameters(dir + "/parameters.nml", {"restart.file="});
+    const isph::Parameters p = isph::load_run_parameters(dir);
     isph::SamplingGrid grid;
     isph::AveragedFields fields;
     isph::read_averaged_fields(dir + "/fields_mean.h5", grid, fields);

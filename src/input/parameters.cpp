@@ -469,6 +469,11 @@ Parameters load_parameters(const std::string& path, const std::vector<std::strin
   return resolve(&nml, overrides, path);
 }
 
+Parameters load_run_parameters(const std::string& run_dir) {
+  return load_parameters(run_dir + "/parameters.nml",
+                         {"restart.file=", "time.initial_velocity=poiseuille", "time.initial_velocity_file="});
+}
+
 Parameters default_parameters(const std::vector<std::string>& overrides) {
   return resolve(nullptr, overrides, "");
 }

@@ -141,6 +141,11 @@ struct Parameters {
 /// consistency rule. Throws InputError naming source, line and key.
 Parameters load_parameters(const std::string& path, const std::vector<std::string>& overrides);
 
+/// The parameters a finished or running run recorded (RUN_DIR/parameters.nml), for the
+/// post-processing: the files the run started from (restart.file, time.initial_velocity_file)
+/// are not needed, so they are not looked for (they may lie elsewhere or be gone).
+Parameters load_run_parameters(const std::string& run_dir);
+
 /// Parameters with every key at its default (for tests), then `overrides` applied.
 Parameters default_parameters(const std::vector<std::string>& overrides = {});
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A run started from a coarser run's final state (time.initial_velocity = 'interpolated'):
 # it reads and interpolates the state and runs; a state of another channel is refused with a
-# message naming the key, exit status 2 and no output folder.
+# message naming the key, exit status 2 and no output folder. The post-processing of the run
+# does not need the state it started from (moved away here).
 # Usage: initial_field.sh ISPH CASE.nml
 set -u
 isph=$1
@@ -14,12 +15,16 @@ short="geometry.downstream_length=5"
   { echo "FAIL: coarse run exited non-zero"; cat "$work/coarse.log"; exit 1; }
 [ -f "$work/coarse/restart.h5" ] || { echo "FAIL: the coarse run left no restart.h5"; exit 1; }
 "$isph" "$case_file" $short geometry.dr=0.05 time.initial_velocity=interpolated \
-  time.initial_velocity_file="$work/coarse/restart.h5" time.max_steps=3 output.directory="$work/fine" \
+  time.initial_velocity_file="$work/coarse/restart.h5" time.max_steps=16 output.directory="$work/fine" \
   >"$work/fine.log" 2>&1 || { echo "FAIL: the interpolated start exited non-zero"; cat "$work/fine.log"; fail=1; }
 grep -q "^initial field: .*restart.h5 (t = .*, dr = 0.1) interpolated to [0-9]* fluid particles, 0 outside" "$work/fine.log" ||
   { echo "FAIL: no 'initial field' line"; cat "$work/fine.log"; fail=1; }
 grep -q "^ *initial_velocity_file *= '$work/coarse/restart.h5'" "$work/fine/parameters.nml" ||
   { echo "FAIL: parameters.nml does not record the source"; fail=1; }
+mv "$work/coarse/restart.h5" "$work/moved.h5"
+"$(dirname "$isph")/postproc/isph-forces" "$work/fine" >"$work/forces.log" 2>&1 ||
+  { echo "FAIL: isph-forces needs the start state of the run:"; cat "$work/forces.log"; fail=1; }
+mv "$work/moved.h5" "$work/coarse/restart.h5"
 "$isph" "$case_file" geometry.downstream_length=6 time.initial_velocity=interpolated \
   time.initial_velocity_file="$work/coarse/restart.h5" time.max_steps=3 output.directory="$work/other" \
   >"$work/other.log" 2>&1
