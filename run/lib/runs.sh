@@ -43,11 +43,12 @@ run_case() {
       >>"$dir.log" 2>&1 || echo "$label: failed (see $dir.log)"
   else
     echo "$label: running ($settings)"
-    rm -rf "$dir"
+    # settings.txt is written before the run starts, so that a run killed after a restart
+    # (its script killed with it) is recognised and continued by the next call.
+    rm -rf "$dir" && mkdir -p "$dir" && echo "$settings" >"$dir/settings.txt"
     # shellcheck disable=SC2086
     "${launch[@]}" $keys $limit_keys output.directory="$dir" >"$dir.log" 2>&1 ||
       echo "$label: failed (see $dir.log)"
-    [ -d "$dir" ] && echo "$settings" >"$dir/settings.txt"
   fi
   return 0
 }

@@ -4,6 +4,7 @@
 # row has none: the quick runs are 3 time units, too short for a steady wake). The runs are
 # first stopped by --wall-limit after their first step (the table says so), then the same
 # command without it continues each in its folder to its end: one row per step, from step 1.
+# Then a call killed after its run's first restart: the next call continues the run.
 # Usage: error_vs_time_quick.sh BUILD_DIR SOURCE_DIR
 set -u
 build=$1
@@ -33,6 +34,31 @@ for case in circle_re20 square_re20; do
       { echo "FAIL: $case $scheme: forces.csv is not one row per step from step 1"; fail=1; }
   done
 done
+# A call killed (script and solver together) after a run's first restart: the next call
+# continues that run from its restart.h5, as it would one stopped at the wall limit.
+killed=$work/killed
+mkdir -p "$killed"
+ISPH_BUILD="$build" setsid bash "$src/run/error_vs_time" --quick --cases circle_re20 --schemes shipped \
+  --wall-limit 1e6 --out "$killed" >"$killed/log" 2>&1 &
+call=$!
+run=$killed/circle_re20_shipped_dr0.1
+for _ in $(seq 3000); do
+  [ -f "$run/restart.h5" ] && break
+  kill -0 $call 2>/dev/null || break
+  sleep 0.1
+done
+kill -KILL -- -$call 2>/dev/null
+wait $call 2>/dev/null
+if [ -f "$run/restart.h5" ] && [ ! -f "$run/status.txt" ]; then
+  ISPH_BUILD="$build" bash "$src/run/error_vs_time" --quick --cases circle_re20 --schemes shipped \
+    --out "$killed" >"$killed/log2" 2>&1
+  grep -q "continuing .* from its restart.h5" "$killed/log2" ||
+    { echo "FAIL: a run killed after a restart was not continued"; cat "$killed/log2"; fail=1; }
+  grep -q "^completed: reached t_end" "$run/status.txt" ||
+    { echo "FAIL: the continued run did not complete"; fail=1; }
+else
+  echo "FAIL: the call to be killed ended before it could be killed after a restart"; cat "$killed/log"; fail=1
+fi
 [ $fail -eq 0 ] && echo "ok" && cat "$work/error_vs_time.md"
 [ $fail -eq 0 ] || cat "$work/log"
 exit $fail
