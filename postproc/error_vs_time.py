@@ -22,7 +22,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from run_files import key_values, write_atomically  # noqa: E402
+from run_files import key_values, run_status, run_wall, write_atomically  # noqa: E402
 
 # Grid-converged finite-volume values of this geometry, given in issue 5 (not computed here):
 # periodic channel 5 D high, body centred, constant bulk velocity U0, L_D = 28 D.
@@ -36,11 +36,6 @@ def read_label(run_dir):
     with open(os.path.join(run_dir, "label.txt")) as f:
         lines = [line.strip() for line in f.readlines()] + [""]
     return lines[0], lines[1], float(lines[2]), lines[3]
-
-
-def run_wall(summary):
-    """Wall seconds of a run over all its legs (continuations in its folder)."""
-    return float(summary.get("total_wall_seconds", summary["wall_seconds"]))
 
 
 def chain_wall(run_dir):
@@ -59,22 +54,12 @@ def load(run_dir):
     row = {"run": os.path.basename(run_dir.rstrip("/")), "case": case, "scheme": scheme,
            "dr": dr, "ok": False, "source": os.path.basename(source.rstrip("/")),
            "start": f"D/{round(1 / read_label(source)[2])} state" if source else "Poiseuille"}
-    status = ""
-    if os.path.exists(os.path.join(run_dir, "status.txt")):
-        status = open(os.path.join(run_dir, "status.txt")).read().strip()
+    ended, status = run_status(run_dir)
     summary = key_values(os.path.join(run_dir, "summary.txt"))
     forces = key_values(os.path.join(run_dir, "force_stats.txt"))
     recirc = key_values(os.path.join(run_dir, "recirculation.txt"))
-    limited = "reached wall_limit" in status
-    if not status.startswith("completed") or limited or "cd_mean" not in forces or "lr" not in recirc:
-        if limited:
-            status = (f"stopped at the wall limit at t = {float(summary['t']):.1f} after "
-                      f"{run_wall(summary) / 60:.0f} min (the same command continues it)")
-        elif not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
-            restart = os.path.exists(os.path.join(run_dir, "restart.h5"))
-            status = "stopped before its end (killed: forces.csv.part only, no statistics" + \
-                     ("; the same command continues it from its restart.h5)" if restart else ")")
-        row["status"] = status or "not run"
+    if not ended or "cd_mean" not in forces or "lr" not in recirc:
+        row["status"] = status
         return row
     ref = REFERENCE[case]
     row.update(ok=True, status="completed",

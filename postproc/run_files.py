@@ -20,3 +20,26 @@ def write_atomically(path, data):
     with open(tmp, "wb" if isinstance(data, bytes) else "w") as f:
         f.write(data)
     os.replace(tmp, path)
+
+
+def run_wall(summary):
+    """Wall seconds of a run over all its legs (continuations in its folder)."""
+    return float(summary.get("total_wall_seconds", summary["wall_seconds"]))
+
+
+def run_status(run_dir):
+    """(ended, text): whether the run in run_dir reached its end (not stopped by a wall limit,
+    not killed), and what to report for it when it did not."""
+    status_file = os.path.join(run_dir, "status.txt")
+    status = open(status_file).read().strip() if os.path.exists(status_file) else ""
+    if status.startswith("completed") and "reached wall_limit" not in status:
+        return True, status
+    restart = os.path.exists(os.path.join(run_dir, "restart.h5"))
+    if "reached wall_limit" in status:
+        summary = key_values(os.path.join(run_dir, "summary.txt"))
+        return False, (f"stopped at the wall limit at t = {float(summary['t']):.1f} after "
+                       f"{run_wall(summary) / 60:.0f} min (the same command continues it)")
+    if not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
+        return False, ("stopped before its end (killed: forces.csv.part only, no statistics" +
+                       ("; the same command continues it from its restart.h5)" if restart else ")"))
+    return False, status or "not run"

@@ -13,7 +13,7 @@ import io
 import os
 import sys
 
-from run_files import key_values, write_atomically
+from run_files import key_values, run_status, run_wall, write_atomically
 
 
 def namelist_value(path, group, key):
@@ -34,21 +34,15 @@ def namelist_value(path, group, key):
 def load(run_dir):
     row = {"run": run_dir, "dr": float(namelist_value(os.path.join(run_dir, "parameters.nml"), "geometry", "dr")),
            "scheme": namelist_value(os.path.join(run_dir, "parameters.nml"), "scheme", "scheme")}
-    status_file = os.path.join(run_dir, "status.txt")
-    status = open(status_file).read().strip() if os.path.exists(status_file) else ""
+    ended, status = run_status(run_dir)
     stats = key_values(os.path.join(run_dir, "force_stats.txt"))
     summary = key_values(os.path.join(run_dir, "summary.txt"))
-    ended = status.startswith("completed") and "reached wall_limit" not in status
     if not ended or "st" not in stats:
-        if "reached wall_limit" in status:
-            status = f"stopped at the wall limit at t = {float(summary['t']):.1f} (the same command continues it)"
-        elif not status:
-            status = "stopped before its end (killed)" if os.path.exists(os.path.join(run_dir, "forces.csv.part")) else "not run"
         row.update(ok=False, status=status)
         return row
     row.update(ok=True, status="completed",
                particles=int(summary["fluid"]) + int(summary["edge"]) + int(summary["dummy"]),
-               wall=float(summary.get("total_wall_seconds", summary["wall_seconds"])),
+               wall=run_wall(summary),
                t0=float(stats["window_start"]), t1=float(stats["window_end"]),
                st=float(stats["st"]), st_spread=float(stats["st_half_window_spread"]),
                cd=float(stats["cd_mean"]), cd_rms=float(stats["cd_rms"]), cl_rms=float(stats["cl_rms"]),
