@@ -1,15 +1,19 @@
-// isph-forces RUN_DIR [--transient T] [--pad N]
+// isph-forces RUN_DIR [--transient T] [--pad N] [--windows W]
 // Force statistics and spectra of a run: mean, rms fluctuation and peak-to-peak of Cd and Cl
 // (with the pressure / viscous split) after the start-up transient, the Strouhal number of the
 // lift St = f D / U0 and the drag frequency beside it. The transient is the steady window's
 // start for a run that stopped steady, the value given with --transient, or detected
-// (time_series.hpp). Writes RUN_DIR/force_stats.txt (key = value) and RUN_DIR/spectrum.csv.
+// (time_series.hpp). Writes RUN_DIR/force_stats.txt (key = value) and RUN_DIR/spectrum.csv;
+// with --windows W also RUN_DIR/force_windows.csv: the same statistics over each consecutive
+// window of W time units after the transient, to show whether they drift over a long run.
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "input/parameters.hpp"
 #include "io/atomic_file.hpp"
@@ -18,18 +22,51 @@
 
 using namespace isph::post;
 
+namespace {
+// One row per whole window of `length` time units from t0: Cd, Cl mean and rms fluctuation,
+// and the lift's Strouhal number (nan where the window holds no peak of at least 3 periods).
+std::string window_table(const std::vector<double>& t, const Table& forces, double t0, double t_end,
+                         double length, int pad, double strouhal_scale) {
+  std::ostringstream csv;
+  csv << std::setprecision(8) << "window_start,window_end,cd_mean,cd_rms,cl_mean,cl_rms,st\n";
+  for (double a = t0; a + length <= t_end + 1e-9 * length; a += length) {
+    const double b = a + length;
+    const WindowStats cd = window_stats(t, forces.at("cd"), a, b);
+    const WindowStats cl = window_stats(t, forces.at("cl"), a, b);
+    double st = std::nan("");
+    try {
+      // A peak with fewer than 3 periods in the window is not a frequency measurement.
+      const double f = amplitude_spectrum(t, forces.at("cl"), a, b, pad, 1.5 / length).peak_frequency;
+      if (f * length >= 3) st = f * strouhal_scale;
+    } catch (const std::runtime_error&) {
+    }
+    csv << a << ',' << b << ',' << cd.mean << ',' << cd.rms << ',' << cl.mean << ',' << cl.rms << ','
+        << st << '\n';
+  }
+  return csv.str();
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]).rfind("-", 0) == 0) {
-    std::cerr << "usage: isph-forces RUN_DIR [--transient T] [--pad N]\n";
+    std::cerr << "usage: isph-forces RUN_DIR [--transient T] [--pad N] [--windows W]\n";
     return 2;
   }
   const std::string dir = argv[1];
   double transient = -1;
   int pad = 8;
+  double window_length = 0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--transient" && i + 1 < argc) transient = std::atof(argv[++i]);
     else if (a == "--pad" && i + 1 < argc) pad = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--windows" && i + 1 < argc) {
+      window_length = std::atof(argv[++i]);
+      if (!(window_length > 0)) {
+        std::cerr << "isph-forces: --windows needs a positive length, got '" << argv[i] << "'\n";
+        return 2;
+      }
+    }
     else {
       std::cerr << "isph-forces: unknown argument '" << a << "'\n";
       return 2;
@@ -91,6 +128,9 @@ int main(int argc, char** argv) {
       out << "\nst = nan\nspectrum = " << e.what();
     }
     out << "\n";
+    if (window_length > 0)
+      isph::write_text_atomically(dir + "/force_windows.csv",
+                                  window_table(t, forces, transient, t_end, window_length, pad, D / U0));
     isph::write_text_atomically(dir + "/force_stats.txt", out.str());
     std::cout << out.str();
     return 0;
