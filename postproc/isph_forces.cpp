@@ -23,26 +23,14 @@
 using namespace isph::post;
 
 namespace {
-// One row per whole window of `length` time units from t0: Cd, Cl mean and rms fluctuation,
-// and the lift's Strouhal number (nan where the window holds no peak of at least 3 periods).
+// force_windows.csv: one row per window (spectrum.hpp, force_windows), St = f D / U0.
 std::string window_table(const std::vector<double>& t, const Table& forces, double t0, double t_end,
                          double length, int pad, double strouhal_scale) {
   std::ostringstream csv;
   csv << std::setprecision(8) << "window_start,window_end,cd_mean,cd_rms,cl_mean,cl_rms,st\n";
-  for (double a = t0; a + length <= t_end + 1e-9 * length; a += length) {
-    const double b = a + length;
-    const WindowStats cd = window_stats(t, forces.at("cd"), a, b);
-    const WindowStats cl = window_stats(t, forces.at("cl"), a, b);
-    double st = std::nan("");
-    try {
-      // A peak with fewer than 3 periods in the window is not a frequency measurement.
-      const double f = amplitude_spectrum(t, forces.at("cl"), a, b, pad, 1.5 / length).peak_frequency;
-      if (f * length >= 3) st = f * strouhal_scale;
-    } catch (const std::runtime_error&) {
-    }
-    csv << a << ',' << b << ',' << cd.mean << ',' << cd.rms << ',' << cl.mean << ',' << cl.rms << ','
-        << st << '\n';
-  }
+  for (const ForceWindow& w : force_windows(t, forces.at("cd"), forces.at("cl"), t0, t_end, length, pad))
+    csv << w.t0 << ',' << w.t1 << ',' << w.cd.mean << ',' << w.cd.rms << ',' << w.cl.mean << ','
+        << w.cl.rms << ',' << w.lift_frequency * strouhal_scale << '\n';
   return csv.str();
 }
 }  // namespace

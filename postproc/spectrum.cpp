@@ -76,4 +76,28 @@ Spectrum amplitude_spectrum(const std::vector<double>& t, const std::vector<doub
   return s;
 }
 
+std::vector<ForceWindow> force_windows(const std::vector<double>& t, const std::vector<double>& cd,
+                                       const std::vector<double>& cl, double t0, double t_end,
+                                       double length, int pad) {
+  std::vector<ForceWindow> windows;
+  if (t.empty() || !(length > 0)) return windows;
+  for (double a = t0; a + length <= t_end + 1e-9 * length; a += length) {
+    if (a < t.front() - 1e-9 * length) continue;
+    ForceWindow w;
+    w.t0 = a;
+    w.t1 = a + length;
+    w.cd = window_stats(t, cd, w.t0, w.t1);
+    w.cl = window_stats(t, cl, w.t0, w.t1);
+    w.lift_frequency = std::nan("");
+    try {
+      // The same lower cut as the whole-window spectrum (1.5 / duration) keeps the trend out.
+      const double f = amplitude_spectrum(t, cl, w.t0, w.t1, pad, 1.5 / length).peak_frequency;
+      if (f * length >= 3) w.lift_frequency = f;
+    } catch (const std::runtime_error&) {
+    }
+    windows.push_back(w);
+  }
+  return windows;
+}
+
 }  // namespace isph::post

@@ -3,6 +3,8 @@
 #pragma once
 #include <vector>
 
+#include "time_series.hpp"
+
 namespace isph::post {
 
 struct Spectrum {
@@ -21,5 +23,19 @@ struct Spectrum {
 /// main lobe of a Hann-windowed sinusoid, to a small fraction of the padded bin).
 Spectrum amplitude_spectrum(const std::vector<double>& t, const std::vector<double>& y, double t0,
                             double t1, int pad = 8, double min_frequency = 0);
+
+/// Force statistics over one window of a record: Cd and Cl mean / rms, the lift's peak
+/// frequency (1/time; NaN where the window holds fewer than 3 periods of it, or too few samples).
+struct ForceWindow {
+  double t0 = 0, t1 = 0;
+  WindowStats cd, cl;
+  double lift_frequency = 0;
+};
+
+/// Consecutive windows of `length` from t0 up to t_end, only whole ones inside the record
+/// (a run continued from another's state starts late): whether a long run's statistics drift.
+std::vector<ForceWindow> force_windows(const std::vector<double>& t, const std::vector<double>& cd,
+                                       const std::vector<double>& cl, double t0, double t_end,
+                                       double length, int pad = 8);
 
 }  // namespace isph::post

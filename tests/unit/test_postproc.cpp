@@ -3,6 +3,7 @@
 // the transient detector.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -48,6 +49,31 @@ TEST(Spectrum, StrouhalNumberOfANoisySinusoidWithinHalfAPercent) {
 TEST(Spectrum, RefusesAWindowWithTooFewSamples) {
   const std::vector<double> t{0, 1, 2, 3}, y{0, 1, 0, 1};
   EXPECT_THROW(amplitude_spectrum(t, y, 0, 3), std::runtime_error);
+}
+
+TEST(Spectrum, ForceWindowsFollowAShiftingFrequencyAndSkipWhatTheyCannotResolve) {
+  // Lift at 0.20 up to t = 100, then 0.25; drag mean 3.0, then 3.5. The record starts at t = 10.
+  std::mt19937 rng(3);
+  std::vector<double> t = uneven_times(200.0, 0.02, rng);
+  t.erase(t.begin(), std::find_if(t.begin(), t.end(), [](double x) { return x >= 10; }));
+  std::vector<double> cd(t.size()), cl(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double f = t[i] < 100 ? 0.20 : 0.25;
+    cl[i] = 0.8 * std::sin(2 * M_PI * f * t[i]);
+    cd[i] = t[i] < 100 ? 3.0 : 3.5;
+  }
+  const auto windows = force_windows(t, cd, cl, 0.0, t.back(), 50.0);
+  ASSERT_EQ(windows.size(), 3u);  // [0, 50) starts before the record; [50, 100), [100, 150), [150, 200)
+  EXPECT_DOUBLE_EQ(windows[0].t0, 50.0);
+  EXPECT_NEAR(windows[0].lift_frequency, 0.20, 0.002);
+  EXPECT_NEAR(windows[1].lift_frequency, 0.25, 0.0025);
+  EXPECT_NEAR(windows[2].lift_frequency, 0.25, 0.0025);
+  EXPECT_NEAR(windows[0].cd.mean, 3.0, 1e-3);
+  EXPECT_NEAR(windows[2].cd.mean, 3.5, 1e-3);
+  EXPECT_NEAR(windows[1].cl.rms, 0.8 / std::sqrt(2.0), 0.01);
+  // Windows of 10 hold 2-2.5 periods: no frequency is claimed.
+  for (const ForceWindow& w : force_windows(t, cd, cl, 10.0, t.back(), 10.0))
+    EXPECT_TRUE(std::isnan(w.lift_frequency)) << "window " << w.t0;
 }
 
 TEST(Recirculation, RootOfAProfileWithAKnownRecirculationLength) {
