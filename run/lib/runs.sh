@@ -22,13 +22,15 @@ run_ended() {  # the run in folder $1 has reached its end (not stopped by a wall
   grep -q "^completed" "$1/status.txt" 2>/dev/null && ! grep -q "reached wall_limit" "$1/status.txt"
 }
 
-# run_case LABEL DIR CASE_FILE KEYS: reuses the run in DIR if it ended with the same settings
-# (ranks, case file, keys; recorded in DIR/settings.txt); continues it in DIR from its
+# run_case LABEL DIR CASE_FILE KEYS [META]: reuses the run in DIR if it ended with the same
+# settings (ranks, case file, keys; recorded in DIR/settings.txt); continues it in DIR from its
 # restart.h5 if it stopped at a wall limit or was killed after a restart; else runs it afresh.
+# META, if given, is written to DIR/label.txt before the run starts (what the caller's table
+# needs to know of the run, there even if the run is killed).
 # The log is DIR.log (appended to by a continuation). Returns 0 even when the run fails: the
 # caller's table reports the run by its status.txt.
 run_case() {
-  local label=$1 dir=$2 case_file=$3 keys=$4
+  local label=$1 dir=$2 case_file=$3 keys=$4 meta=${5-}
   local settings="ranks=$ranks $case_file $keys" status same=0
   status=$(cat "$dir/status.txt" 2>/dev/null || true)
   [ "$rerun" -eq 0 ] && [ -f "$dir/settings.txt" ] && [ "$(cat "$dir/settings.txt")" = "$settings" ] && same=1
@@ -36,8 +38,10 @@ run_case() {
                 mpirun -np "$ranks" --bind-to none "$build/isph" "$root/$case_file")
   if [ $same -eq 1 ] && run_ended "$dir"; then
     echo "$label: reusing $dir"
+    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
   elif [ $same -eq 1 ] && [ -f "$dir/restart.h5" ] && { [ -z "$status" ] || [[ $status == *"reached wall_limit"* ]]; }; then
     echo "$label: continuing $dir from its restart.h5"
+    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
     # shellcheck disable=SC2086
     "${launch[@]}" $keys $limit_keys restart.file="$dir/restart.h5" output.directory="$dir" \
       >>"$dir.log" 2>&1 || echo "$label: failed (see $dir.log)"
@@ -46,6 +50,7 @@ run_case() {
     # settings.txt is written before the run starts, so that a run killed after a restart
     # (its script killed with it) is recognised and continued by the next call.
     rm -rf "$dir" && mkdir -p "$dir" && echo "$settings" >"$dir/settings.txt"
+    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
     # shellcheck disable=SC2086
     "${launch[@]}" $keys $limit_keys output.directory="$dir" >"$dir.log" 2>&1 ||
       echo "$label: failed (see $dir.log)"

@@ -50,6 +50,11 @@ done
 kill -KILL -- -$call 2>/dev/null
 wait $call 2>/dev/null
 if [ -f "$run/restart.h5" ] && [ ! -f "$run/status.txt" ]; then
+  # The killed run is labelled (label.txt written before it started), so a table lists it.
+  /usr/bin/python3 "$src/postproc/error_vs_time.py" "$killed/table" "$run" >/dev/null 2>&1 &&
+    grep -q "^| circle_re20 | shipped | 0.1 | .* stopped before its end (killed: .*continues it from its restart.h5)" \
+      "$killed/table/error_vs_time.md" ||
+    { echo "FAIL: the killed run is not in a table as killed and continuable"; fail=1; }
   ISPH_BUILD="$build" bash "$src/run/error_vs_time" --quick --cases circle_re20 --schemes shipped \
     --out "$killed" >"$killed/log2" 2>&1
   grep -q "continuing .* from its restart.h5" "$killed/log2" ||
