@@ -36,24 +36,29 @@ run_case() {
   [ "$rerun" -eq 0 ] && [ -f "$dir/settings.txt" ] && [ "$(cat "$dir/settings.txt")" = "$settings" ] && same=1
   local launch=(env OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
                 mpirun -np "$ranks" --bind-to none "$build/isph" "$root/$case_file")
+  local mode=fresh
   if [ $same -eq 1 ] && run_ended "$dir"; then
-    echo "$label: reusing $dir"
-    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
+    mode=reuse
   elif [ $same -eq 1 ] && [ -f "$dir/restart.h5" ] && { [ -z "$status" ] || [[ $status == *"reached wall_limit"* ]]; }; then
-    echo "$label: continuing $dir from its restart.h5"
-    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
-    # shellcheck disable=SC2086
-    "${launch[@]}" $keys $limit_keys restart.file="$dir/restart.h5" output.directory="$dir" \
-      >>"$dir.log" 2>&1 || echo "$label: failed (see $dir.log)"
+    mode=continue
   else
-    echo "$label: running ($settings)"
     # settings.txt is written before the run starts, so that a run killed after a restart
     # (its script killed with it) is recognised and continued by the next call.
     rm -rf "$dir" && mkdir -p "$dir" && echo "$settings" >"$dir/settings.txt"
-    [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
-    # shellcheck disable=SC2086
-    "${launch[@]}" $keys $limit_keys output.directory="$dir" >"$dir.log" 2>&1 ||
-      echo "$label: failed (see $dir.log)"
   fi
+  [ -z "$meta" ] || echo "$meta" >"$dir/label.txt"
+  case $mode in
+    reuse) echo "$label: reusing $dir" ;;
+    continue)
+      echo "$label: continuing $dir from its restart.h5"
+      # shellcheck disable=SC2086
+      "${launch[@]}" $keys $limit_keys restart.file="$dir/restart.h5" output.directory="$dir" \
+        >>"$dir.log" 2>&1 || echo "$label: failed (see $dir.log)" ;;
+    fresh)
+      echo "$label: running ($settings)"
+      # shellcheck disable=SC2086
+      "${launch[@]}" $keys $limit_keys output.directory="$dir" >"$dir.log" 2>&1 ||
+        echo "$label: failed (see $dir.log)" ;;
+  esac
   return 0
 }
