@@ -43,3 +43,14 @@ def run_status(run_dir):
         return False, ("stopped before its end (killed: forces.csv.part only, no statistics" +
                        ("; the same command continues it from its restart.h5)" if restart else ")"))
     return False, status or "not run"
+
+
+if __name__ == "__main__":
+    # For shell scripts: `run_files.py status RUN_DIR` prints run_status's text; exit status 0
+    # when the run reached its end, 1 when not.
+    import sys
+    if len(sys.argv) != 3 or sys.argv[1] != "status":
+        sys.exit("usage: run_files.py status RUN_DIR")
+    ended, text = run_status(sys.argv[2])
+    print(text)
+    sys.exit(0 if ended else 1)
