@@ -11,10 +11,18 @@ all_cores() {  # the machine's cores (nproc alone would follow an exported OMP_N
 
 scheme_keys() {  # the namelist keys each scheme label stands for (on top of the case file)
   case "$1" in
+    *_cfl*)  # SCHEME_cflC: that scheme at the CFL coefficient C (time.cfl, default 0.2)
+      local base=${1%_cfl*} cfl=${1##*_cfl}
+      [[ $cfl =~ ^[0-9]*\.?[0-9]+$ ]] || { echo "bad CFL coefficient in scheme '$1'" >&2; return 2; }
+      local base_keys; base_keys=$(scheme_keys "$base") || return 2
+      echo "$base_keys time.cfl=$cfl" ;;
+    *_trapezoidal)  # SCHEME_trapezoidal: that scheme with the trapezoidal particle move
+      local base_keys; base_keys=$(scheme_keys "${1%_trapezoidal}") || return 2
+      echo "$base_keys scheme.position_update=mean_velocity" ;;
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
     modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
-    *) echo "unknown scheme '$1' (shipped, modern, lind2012)" >&2; return 2 ;;
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal and / or _cflC)" >&2; return 2 ;;
   esac
 }
 

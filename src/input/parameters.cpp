@@ -220,6 +220,10 @@ const std::vector<KeySpec>& key_table() {
       real_key("scheme", "fickian_coefficient", &P::scheme, &SchemeParams::fickian_coefficient,
                6.0, 0, 100, false, "",
                "A in the Fickian shift D = A h |u| dt (Skillen et al. 2013 use 1-6)"),
+      string_key("scheme", "position_update", &P::scheme, &SchemeParams::position_update,
+                 "new_velocity", {"new_velocity", "mean_velocity"},
+                 "particle move: r += dt u^{n+1} (Eq. 9, the paper) or r += dt (u^n + u^{n+1}) / 2 "
+                 "(trapezoidal, as Xu et al. 2009 and Lind et al. 2012)"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
                "end time (the paper runs to 520)"),
       real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",

@@ -41,6 +41,7 @@ struct SchemeParams {
   std::string shifting;       // 'none' (paper) or 'xu2009'
   double shifting_coefficient;  // C of Xu et al. (2009)
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
+  std::string position_update;  // 'new_velocity' (Eq. 9) or 'mean_velocity' (trapezoidal)
 };
 
 // Where a key's value came from, for messages about rules between keys.

@@ -68,6 +68,7 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
   density_ = params.physics.density;
   mass_ = density_ * volume_;
   nu_ = params.kinematic_viscosity();
+  start_velocity_weight_ = params.scheme.position_update == "mean_velocity" ? 0.5 : 0.0;
   h_ = params.smoothing_length();
   eta2_ = params.scheme.eta2_factor * h_ * h_;
   channel_area_ = params.geometry.channel_height * params.domain_length();
@@ -380,6 +381,10 @@ void Simulation::correct_velocity() {
                                                                     : GradientForm::difference,
                     gradient_correction_->matrices());
   const std::size_t owned = decomposition_.owned();
+  if (start_velocity_weight_ > 0) {
+    start_u_.assign(particles_.u.begin(), particles_.u.begin() + owned);
+    start_v_.assign(particles_.v.begin(), particles_.v.begin() + owned);
+  }
   double max_acceleration = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_acceleration)
   for (std::size_t a = 0; a < owned; ++a) {
@@ -419,11 +424,17 @@ void Simulation::measure_quality() {
 
 void Simulation::move_particles() {
   const std::size_t owned = decomposition_.owned();
+  const double w = start_velocity_weight_;
+  // With w = 0 the start velocities are not kept: read u^{n+1} in their place (weight 0).
+  const std::vector<double>& start_u = w > 0 ? start_u_ : particles_.u;
+  const std::vector<double>& start_v = w > 0 ? start_v_ : particles_.v;
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < owned; ++a) {
     if (particles_.kind[a] != Kind::fluid) continue;
-    particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * particles_.u[a]);
-    particles_.y[a] += dt_ * particles_.v[a];
+    const double u = (1 - w) * particles_.u[a] + w * start_u[a];
+    const double v = (1 - w) * particles_.v[a] + w * start_v[a];
+    particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * u);
+    particles_.y[a] += dt_ * v;
   }
 }
 

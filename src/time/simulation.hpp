@@ -101,7 +101,7 @@ private:
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
   void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
-  void move_particles();    // Eq. 9, periodic wrap in x
+  void move_particles();    // Eq. 9 (or its trapezoidal form), periodic wrap in x
   void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
 
   void set_initial_velocity();  // time.initial_velocity 'poiseuille' or 'rest'
@@ -131,6 +131,9 @@ private:
 
   // Physical constants of the run.
   double volume_, mass_, density_, nu_, h_, eta2_, channel_area_;
+  // Weight of u^n in the move, r += dt ((1 - w) u^{n+1} + w u^n): 0 for Eq. 9, 1/2 for the
+  // trapezoidal rule (scheme.position_update).
+  double start_velocity_weight_ = 0;
 
   // State carried between steps (all of it goes into the restart file).
   double time_ = 0;
@@ -146,6 +149,7 @@ private:
   // Work arrays of the step.
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
+  std::vector<double> start_u_, start_v_;  // u^n of the step (scheme.position_update = 'mean_velocity')
   std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
   std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)
   ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)

@@ -68,3 +68,47 @@ TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
   EXPECT_LT(fine, coarse);
   EXPECT_LT(v_fine, 0.01);
 }
+
+// scheme.position_update: over one step of the accelerating start (from rest, so u^n differs
+// from u^{n+1} everywhere) every fluid particle moves by dt u^{n+1} (Eq. 9) or by
+// dt (u^n + u^{n+1}) / 2 (trapezoidal), and the trapezoidal run still reaches the profile.
+namespace {
+double worst_move_error(const std::string& rule, double start_weight) {
+  const Parameters p = default_parameters(
+      {"geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
+       "geometry.downstream_length=1.2", "geometry.dr=0.1", "physics.reynolds=10",
+       "time.initial_velocity=rest", "scheme.position_update=" + rule});
+  Simulation sim(p, MPI_COMM_WORLD);
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(sim.step());
+  const ParticleStore before = sim.particles();
+  std::vector<std::size_t> at(before.size());
+  for (std::size_t a = 0; a < before.size(); ++a) at[before.id[a]] = a;
+  EXPECT_FALSE(sim.step());
+  const ParticleStore& after = sim.particles();
+  const double dt = sim.last_step().dt, length = 1.2;
+  double worst = 0, largest_move = 0;
+  for (std::size_t a = 0; a < after.size(); ++a) {
+    if (after.kind[a] != Kind::fluid) continue;
+    const std::size_t b = at[after.id[a]];
+    double dx = after.x[a] - before.x[b];
+    dx -= length * std::round(dx / length);  // the periodic wrap
+    const double dy = after.y[a] - before.y[b];
+    const double ex = dt * ((1 - start_weight) * after.u[a] + start_weight * before.u[b]);
+    const double ey = dt * ((1 - start_weight) * after.v[a] + start_weight * before.v[b]);
+    worst = std::max(worst, std::hypot(dx - ex, dy - ey));
+    largest_move = std::max(largest_move, std::hypot(dx, dy));
+  }
+  EXPECT_GT(largest_move, 1e-6);
+  return worst / largest_move;
+}
+}  // namespace
+
+TEST(PositionUpdate, ParticlesMoveByTheRuleTheNamelistChooses) {
+  EXPECT_LT(worst_move_error("new_velocity", 0.0), 1e-12);
+  EXPECT_LT(worst_move_error("mean_velocity", 0.5), 1e-12);
+  // Each rule is told apart from the other: the velocity grows by a few per cent a step here.
+  EXPECT_GT(worst_move_error("mean_velocity", 0.0), 1e-3);
+  EXPECT_GT(worst_move_error("new_velocity", 0.5), 1e-3);
+  double v = 0;
+  EXPECT_LT(profile_error(0.05, {"scheme.scheme=modern", "scheme.position_update=mean_velocity"}, &v), 0.03);
+}
