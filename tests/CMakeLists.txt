@@ -12,6 +12,7 @@ add_executable(isph_tests
   unit/test_shifting.cpp
   unit/test_quality.cpp
   unit/test_gradient_correction.cpp
+  unit/test_displaced_divergence.cpp
   unit/test_walls.cpp
   unit/test_initial_field.cpp
   regression/test_cylinder.cpp

@@ -19,10 +19,15 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
     *_trapezoidal)  # SCHEME_trapezoidal: that scheme with the trapezoidal particle move
       local base_keys; base_keys=$(scheme_keys "${1%_trapezoidal}") || return 2
       echo "$base_keys scheme.position_update=mean_velocity" ;;
+    *_startdiv|*_middiv|*_enddiv)  # SCHEME_startdiv / _middiv / _enddiv: the PPE source on the
+      # step's start / midpoint / end positions (scheme.divergence_positions)
+      local where=start; [[ $1 == *_middiv ]] && where=midpoint; [[ $1 == *_enddiv ]] && where=end
+      local base_keys; base_keys=$(scheme_keys "${1%_*div}") || return 2
+      echo "$base_keys scheme.divergence_positions=$where" ;;
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
     modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
-    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal and / or _cflC)" >&2; return 2 ;;
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv or _enddiv, and / or _cflC)" >&2; return 2 ;;
   esac
 }
 

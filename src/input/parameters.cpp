@@ -224,6 +224,10 @@ const std::vector<KeySpec>& key_table() {
                  "new_velocity", {"new_velocity", "mean_velocity"},
                  "particle move: r += dt u^{n+1} (Eq. 9, the paper) or r += dt (u^n + u^{n+1}) / 2 "
                  "(trapezoidal, as Xu et al. 2009 and Lind et al. 2012)"),
+      string_key("scheme", "divergence_positions", &P::scheme, &SchemeParams::divergence_positions,
+                 "start", {"start", "midpoint", "end"},
+                 "positions the PPE source div u* (Eq. 11) is taken on: r^n (the paper), "
+                 "r^n + dt u* / 2 or r^n + dt u*, where the step's velocity takes the particles"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
                "end time (the paper runs to 520)"),
       real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",
@@ -410,6 +414,7 @@ void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) 
       {"laplacian_correction", "renormalised"},
       {"wall_pressure", "body_force"},
       {"shifting", "xu2009"},
+      {"divergence_positions", "end"},
   };
   for (const auto& [key, value] : preset) {
     if (origins.count("scheme." + key)) continue;

@@ -42,6 +42,7 @@ struct SchemeParams {
   double shifting_coefficient;  // C of Xu et al. (2009)
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
   std::string position_update;  // 'new_velocity' (Eq. 9) or 'mean_velocity' (trapezoidal)
+  std::string divergence_positions;  // 'start' (r^n), 'midpoint' (r^n + dt u*/2), 'end' (r^n + dt u*)
 };
 
 // Where a key's value came from, for messages about rules between keys.

@@ -20,20 +20,7 @@ void compute_renormalisation(const NeighbourList& list, double volume, Renormali
       mxy += F * dx * dy;
       myy += F * dy * dy;
     }
-    mxx *= -volume;
-    mxy *= -volume;
-    myy *= -volume;
-    const double det = mxx * myy - mxy * mxy;
-    // On a full, regular support M = I; a determinant below 1e-2 of that means the neighbours
-    // nearly lie on a line, where the inverse would amplify noise instead of removing it.
-    if (!(det > 1e-2)) {
-      L.xx[a] = L.yy[a] = 1.0;
-      L.xy[a] = 0.0;
-      continue;
-    }
-    L.xx[a] = myy / det;
-    L.xy[a] = -mxy / det;
-    L.yy[a] = mxx / det;
+    invert_moment_matrix(-volume * mxx, -volume * mxy, -volume * myy, L.xx[a], L.xy[a], L.yy[a]);
   }
 }
 

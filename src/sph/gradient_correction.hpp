@@ -32,6 +32,23 @@ public:
   virtual const Renormalisation* matrices() const = 0;
 };
 
+/// L = M^-1 for the moment matrix M = sum_b V (r_b - r_a) (x) grad_a W_ab of one particle
+/// (symmetric: xx, xy, yy). On a full, regular support M = I; a determinant below 1e-2 of that
+/// means the neighbours nearly lie on a line, where the inverse would amplify noise instead of
+/// removing it: such a row keeps L = I.
+inline void invert_moment_matrix(double mxx, double mxy, double myy, double& lxx, double& lxy,
+                                 double& lyy) {
+  const double det = mxx * myy - mxy * mxy;
+  if (!(det > 1e-2)) {
+    lxx = lyy = 1.0;
+    lxy = 0.0;
+    return;
+  }
+  lxx = myy / det;
+  lxy = -mxy / det;
+  lyy = mxx / det;
+}
+
 /// Fills L for every row of `list`. Rows whose moment matrix is close to singular (a particle
 /// with too few neighbours to span the plane) keep L = I.
 void compute_renormalisation(const NeighbourList& list, double volume, Renormalisation& L);

@@ -14,6 +14,7 @@
 #include "diagnostics/health.hpp"
 #include "diagnostics/quality.hpp"
 #include "io/output.hpp"
+#include "sph/displaced_divergence.hpp"
 #include "sph/kernels.hpp"
 #include "util/parallel.hpp"
 
@@ -69,6 +70,9 @@ Simulation::Simulation(const Parameters& params, MPI_Comm comm)
   mass_ = density_ * volume_;
   nu_ = params.kinematic_viscosity();
   start_velocity_weight_ = params.scheme.position_update == "mean_velocity" ? 0.5 : 0.0;
+  divergence_shift_ = params.scheme.divergence_positions == "end"        ? 1.0
+                      : params.scheme.divergence_positions == "midpoint" ? 0.5
+                                                                         : 0.0;
   h_ = params.smoothing_length();
   eta2_ = params.scheme.eta2_factor * h_ * h_;
   channel_area_ = params.geometry.channel_height * params.domain_length();
@@ -282,7 +286,13 @@ void Simulation::predict_velocity() {
 
 void Simulation::assemble_pressure() {
   ScopedStage timer(times_, Stage::ppe_assembly);
-  velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_, gradient_correction_->matrices());
+  if (divergence_shift_ > 0)
+    with_kernel(params_.scheme.kernel, h_, [&](auto kernel) {
+      displaced_velocity_divergence(kernel, neighbours_, u_star_, v_star_, divergence_shift_ * dt_,
+                                    volume_, gradient_correction_->matrices() != nullptr, divergence_);
+    });
+  else
+    velocity_divergence(neighbours_, u_star_, v_star_, volume_, divergence_, gradient_correction_->matrices());
   wall_pressure_->offsets(particles_, body_force_, density_, dummy_offset_);
   PressureOptions options;
   // Both corrections renormalised: the gradient's matrices serve the Laplacian too.

@@ -134,6 +134,9 @@ private:
   // Weight of u^n in the move, r += dt ((1 - w) u^{n+1} + w u^n): 0 for Eq. 9, 1/2 for the
   // trapezoidal rule (scheme.position_update).
   double start_velocity_weight_ = 0;
+  // The PPE source div u* is taken on r^n + divergence_shift_ dt u*: 0 for Eq. 11 as published,
+  // 1/2 or 1 (scheme.divergence_positions, sph/displaced_divergence.hpp).
+  double divergence_shift_ = 0;
 
   // State carried between steps (all of it goes into the restart file).
   double time_ = 0;

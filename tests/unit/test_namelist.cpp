@@ -140,6 +140,8 @@ TEST(Namelist, ModernPresetFillsOnlyKeysTheInputLeavesUnset) {
   EXPECT_EQ(modern.scheme.wall_pressure, "body_force");
   EXPECT_EQ(modern.scheme.pressure_gradient, "difference");
   EXPECT_EQ(modern.scheme.shifting, "xu2009");
+  EXPECT_EQ(modern.scheme.divergence_positions, "end");
+  EXPECT_EQ(lee.scheme.divergence_positions, "start");
   const auto path = write_case("modern", "&scheme\n scheme = 'modern'\n wall_pressure = 'copy_normal'\n/\n");
   const Parameters mixed = load_parameters(path, {"scheme.laplacian_correction=none"});
   EXPECT_EQ(mixed.scheme.wall_pressure, "copy_normal");

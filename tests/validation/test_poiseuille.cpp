@@ -57,8 +57,9 @@ TEST(Poiseuille, MorrisViscosityApproachesTheAnalyticProfile) {
   EXPECT_LT(fine, 0.03);
 }
 
-// The modern preset: extrapolated wall pressure and mirrored wall velocity, renormalised
-// gradients, Morris viscosity, Xu shifting.
+// The modern preset (README, "The modern scheme"): renormalised gradient, divergence and
+// Laplacian, the body-force wall pressure, the difference gradient, Xu shifting, the PPE source
+// on the end-of-step positions.
 TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
   double v_coarse = 0, v_fine = 0;
   const double coarse = profile_error(0.1, {"scheme.scheme=modern"}, &v_coarse);

@@ -1,0 +1,61 @@
+// The PPE source div u* (Eq. 11) on displaced particle positions (scheme.divergence_positions).
+//
+// Why: Eq. 7 makes u^{n+1} divergence-free on the positions r^n, but u^{n+1} then carries the
+// particles from r^n to r^{n+1} (Eq. 9): the constraint is met half a step to a step before the
+// velocity is used. The next step's source, div u^{n+1} on r^{n+1}, then holds the change of
+// the discrete divergence over the move, [D(r^{n+1}) - D(r^n)] u^{n+1} / dt, which is what
+// carries the convective part of the pressure, lagged by that much: an error of first order in
+// dt in the near-body pressure (README, "Time step against error"). Taking the source on
+// r^n + s u* (s = dt / 2: centred on the step's pressure in the leapfrog reading of Eq. 9;
+// s = dt: where the step's velocity takes the particles, up to O(dt^2)) moves that lag; walls
+// (u* = 0) stay where they are. As dt -> 0 every choice is Eq. 11.
+#pragma once
+#include <cmath>
+#include <vector>
+
+#include "particles/cell_list.hpp"
+#include "sph/gradient_correction.hpp"
+#include "sph/kernels.hpp"
+
+namespace isph {
+
+/// Eq. 11 for every row of `list` with the pair vectors r_ab + shift (u_a - u_b) in place of
+/// r_ab (`shift` is a time) and the kernel gradient of those vectors. With `renormalise`, the
+/// corrected form with the renormalisation matrix of the displaced positions, so that the
+/// divergence stays exact for linear fields there. Pairs that would enter the support during
+/// the shift are not in the list; they would enter at the kernel's edge, where grad W vanishes
+/// to fourth order (quintic).
+template <class K>
+void displaced_velocity_divergence(const ScaledKernel<K>& kernel, const NeighbourList& list,
+                                   const std::vector<double>& u, const std::vector<double>& v,
+                                   double shift, double volume, bool renormalise,
+                                   std::vector<double>& div) {
+  const std::size_t n = list.rows();
+  div.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < n; ++a) {
+    double mxx = 0, mxy = 0, myy = 0, gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const std::int32_t b = list.index[k];
+      const double du = u[a] - u[b], dv = v[a] - v[b];
+      const double dx = list.dx[k] + shift * du, dy = list.dy[k] + shift * dv;
+      const double F = kernel.F(std::sqrt(dx * dx + dy * dy));
+      mxx += F * dx * dx;
+      mxy += F * dx * dy;
+      myy += F * dy * dy;
+      gxx += du * F * dx;
+      gxy += du * F * dy;
+      gyx += dv * F * dx;
+      gyy += dv * F * dy;
+    }
+    if (!renormalise) {
+      div[a] = -volume * (gxx + gyy);
+      continue;
+    }
+    double lxx, lxy, lyy;
+    invert_moment_matrix(-volume * mxx, -volume * mxy, -volume * myy, lxx, lxy, lyy);
+    div[a] = -volume * (lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
+  }
+}
+
+}  // namespace isph

@@ -1,0 +1,126 @@
+// The PPE source on displaced positions (sph/displaced_divergence.hpp, scheme.divergence_positions):
+// with no shift it is Eq. 11 (plain and renormalised); with a shift s it is the divergence
+// that Eq. 11 gives on the particles actually moved by s u, neighbour list rebuilt there; and
+// the renormalised form stays exact for a linear field on the displaced disorder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sph/displaced_divergence.hpp"
+#include "sph/operators.hpp"
+#include "support/lattice.hpp"
+
+using namespace isph;
+
+namespace {
+
+// A periodic lattice with every particle moved by up to 0.2 dr: the disorder of a wake.
+isph::test::PeriodicLattice disordered_lattice(int n) {
+  isph::test::PeriodicLattice lattice(n, 1.3);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.2 * lattice.dr, 0.2 * lattice.dr);
+  for (std::size_t a = 0; a < lattice.size(); ++a) {
+    lattice.particles.x[a] = lattice.box.wrap_x(lattice.particles.x[a] + jitter(rng));
+    lattice.particles.y[a] = lattice.box.wrap_y(lattice.particles.y[a] + jitter(rng));
+  }
+  lattice.rebuild_neighbours();
+  return lattice;
+}
+
+// A smooth periodic velocity with divergence of order 1, so that moving the particles changes it.
+void periodic_velocity(const ParticleStore& s, std::vector<double>& u, std::vector<double>& v) {
+  u.resize(s.size());
+  v.resize(s.size());
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    const double x = 2 * M_PI * s.x[a], y = 2 * M_PI * s.y[a];
+    u[a] = std::sin(x) * std::cos(y) + 0.5 * std::cos(y);
+    v[a] = 0.3 * std::sin(y) + 0.4 * std::sin(x);
+  }
+}
+
+std::vector<double> displaced(const isph::test::PeriodicLattice& P, const std::vector<double>& u,
+                              const std::vector<double>& v, double shift, bool renormalise) {
+  std::vector<double> div;
+  with_kernel("quintic", P.h, [&](auto k) {
+    displaced_velocity_divergence(k, P.list, u, v, shift, P.dr * P.dr, renormalise, div);
+  });
+  return div;
+}
+
+double worst_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::fabs(a[i] - b[i]));
+  return worst;
+}
+
+}  // namespace
+
+TEST(DisplacedDivergence, NoShiftIsEquation11) {
+  const auto P = disordered_lattice(24);
+  std::vector<double> u, v, plain, corrected;
+  periodic_velocity(P.particles, u, v);
+  Renormalisation L;
+  compute_renormalisation(P.list, P.dr * P.dr, L);
+  velocity_divergence(P.list, u, v, P.dr * P.dr, plain);
+  velocity_divergence(P.list, u, v, P.dr * P.dr, corrected, &L);
+  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, false), plain), 1e-10);
+  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, true), corrected), 1e-10);
+}
+
+TEST(DisplacedDivergence, IsEquation11OnTheMovedParticles) {
+  auto P = disordered_lattice(24);
+  std::vector<double> u, v;
+  periodic_velocity(P.particles, u, v);
+  const double shift = 0.3 * P.dr;  // a time: |u| <= 1.5, so particles move up to 0.45 dr
+  const auto forward = displaced(P, u, v, shift, true);
+  const auto backward = displaced(P, u, v, -shift, true);
+  const auto forward_plain = displaced(P, u, v, shift, false);
+  for (std::size_t a = 0; a < P.size(); ++a) {  // move them and rebuild the list there
+    P.particles.x[a] = P.box.wrap_x(P.particles.x[a] + shift * u[a]);
+    P.particles.y[a] = P.box.wrap_y(P.particles.y[a] + shift * v[a]);
+  }
+  P.rebuild_neighbours();
+  Renormalisation L;
+  compute_renormalisation(P.list, P.dr * P.dr, L);
+  std::vector<double> moved, moved_plain;
+  velocity_divergence(P.list, u, v, P.dr * P.dr, moved, &L);
+  velocity_divergence(P.list, u, v, P.dr * P.dr, moved_plain);
+  // Equal but for pairs that enter the support during the move, at its edge (quintic:
+  // grad W ~ (3 - q)^4 there; they make 1-3e-4 of the change here).
+  const double change = worst_difference(forward, backward);
+  EXPECT_GT(change, 0.1);  // the move matters at this size ...
+  EXPECT_LT(worst_difference(forward, moved), 1e-3 * change);  // ... and is the one applied
+  EXPECT_LT(worst_difference(forward_plain, moved_plain), 1e-3 * change);
+  EXPECT_GT(worst_difference(backward, moved), 0.5 * change);
+}
+
+TEST(DisplacedDivergence, RenormalisedFormExactForALinearFieldOnTheDisplacedDisorder) {
+  // u = A r, moved to r' = (I + s A) r, is the linear field A (I + s A)^-1 r' there: its
+  // renormalised divergence is tr(A (I + s A)^-1) up to the pairs entering the support. A
+  // periodic box cannot hold a linear field: the lattice is the interior of a large box.
+  isph::test::PeriodicLattice P(24, 1.3);
+  P.box.x_min = P.box.y_min = -2;
+  P.box.length_x = P.box.length_y = 5;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.2 * P.dr, 0.2 * P.dr);
+  for (std::size_t a = 0; a < P.size(); ++a) {
+    P.particles.x[a] += jitter(rng);
+    P.particles.y[a] += jitter(rng);
+  }
+  P.rebuild_neighbours();
+  const double axx = 1.5, axy = 0.7, ayx = -0.4, ayy = 2.5, s = 0.02;
+  std::vector<double> u(P.size()), v(P.size());
+  for (std::size_t a = 0; a < P.size(); ++a) {
+    u[a] = axx * P.particles.x[a] + axy * P.particles.y[a];
+    v[a] = ayx * P.particles.x[a] + ayy * P.particles.y[a];
+  }
+  // (I + sA)^-1 = [[1 + s ayy, -s axy], [-s ayx, 1 + s axx]] / det.
+  const double det = (1 + s * axx) * (1 + s * ayy) - s * s * axy * ayx;
+  const double expected = (axx * (1 + s * ayy) - axy * s * ayx - ayx * s * axy + ayy * (1 + s * axx)) / det;
+  const auto div = displaced(P, u, v, s, true);
+  double worst = 0;
+  for (std::size_t a = 0; a < P.size(); ++a) worst = std::max(worst, std::fabs(div[a] - expected));
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(std::fabs(expected - (axx + ayy)), 0.05);  // the shift changes the answer
+}
