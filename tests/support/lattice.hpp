@@ -1,6 +1,7 @@
 // Test fixtures: regular lattices of particles and their neighbour lists.
 #pragma once
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "particles/cell_list.hpp"
@@ -38,6 +39,17 @@ struct PeriodicLattice {
       build_neighbour_list(cells, box, particles.x, particles.y, k.radius(), list);
       fill_kernel_gradients(k, list);
     });
+  }
+  /// Moves every particle by up to `fraction` dr in x and y (uniform, seeded), wrapped into
+  /// the box, and rebuilds the neighbour list: the disorder of a wake.
+  void jitter(double fraction, unsigned seed, const std::string& kernel = "quintic") {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> d(-fraction * dr, fraction * dr);
+    for (std::size_t a = 0; a < size(); ++a) {
+      particles.x[a] = box.wrap_x(particles.x[a] + d(rng));
+      particles.y[a] = box.wrap_y(particles.y[a] + d(rng));
+    }
+    rebuild_neighbours(kernel);
   }
   std::size_t size() const { return particles.size(); }
 };

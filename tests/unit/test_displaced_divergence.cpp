@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "sph/displaced_divergence.hpp"
 #include "sph/operators.hpp"
@@ -18,13 +17,7 @@ namespace {
 // A periodic lattice with every particle moved by up to 0.2 dr: the disorder of a wake.
 isph::test::PeriodicLattice disordered_lattice(int n) {
   isph::test::PeriodicLattice lattice(n, 1.3);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> jitter(-0.2 * lattice.dr, 0.2 * lattice.dr);
-  for (std::size_t a = 0; a < lattice.size(); ++a) {
-    lattice.particles.x[a] = lattice.box.wrap_x(lattice.particles.x[a] + jitter(rng));
-    lattice.particles.y[a] = lattice.box.wrap_y(lattice.particles.y[a] + jitter(rng));
-  }
-  lattice.rebuild_neighbours();
+  lattice.jitter(0.2, 11);
   return lattice;
 }
 
@@ -102,13 +95,7 @@ TEST(DisplacedDivergence, RenormalisedFormExactForALinearFieldOnTheDisplacedDiso
   isph::test::PeriodicLattice P(24, 1.3);
   P.box.x_min = P.box.y_min = -2;
   P.box.length_x = P.box.length_y = 5;
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> jitter(-0.2 * P.dr, 0.2 * P.dr);
-  for (std::size_t a = 0; a < P.size(); ++a) {
-    P.particles.x[a] += jitter(rng);
-    P.particles.y[a] += jitter(rng);
-  }
-  P.rebuild_neighbours();
+  P.jitter(0.2, 5);  // nothing reaches the box's edges: no wrap
   const double axx = 1.5, axy = 0.7, ayx = -0.4, ayy = 2.5, s = 0.02;
   std::vector<double> u(P.size()), v(P.size());
   for (std::size_t a = 0; a < P.size(); ++a) {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "diagnostics/quality.hpp"
 #include "sph/operators.hpp"
@@ -35,13 +34,7 @@ TEST(Quality, PerfectLatticeHasUnitKernelSumSpacingDrAndNoDivergence) {
 
 TEST(Quality, DisorderWidensTheSpreadAndClosesTheSpacing) {
   PeriodicLattice L(30, 1.3);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> d(-0.2 * L.dr, 0.2 * L.dr);
-  for (std::size_t a = 0; a < L.size(); ++a) {
-    L.particles.x[a] = L.box.wrap_x(L.particles.x[a] + d(rng));
-    L.particles.y[a] = L.box.wrap_y(L.particles.y[a] + d(rng));
-  }
-  L.rebuild_neighbours();
+  L.jitter(0.2, 5);
   const QualityTotals q = measure(L);
   EXPECT_GT(q.kernel_sum_max - q.kernel_sum_min, 0.02);
   EXPECT_LT(std::sqrt(q.min_spacing2), 0.8 * L.dr);
