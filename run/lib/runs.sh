@@ -24,10 +24,15 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
       local where=start; [[ $1 == *_middiv ]] && where=midpoint; [[ $1 == *_enddiv ]] && where=end
       local base_keys; base_keys=$(scheme_keys "${1%_*div}") || return 2
       echo "$base_keys scheme.divergence_positions=$where" ;;
+    *_nearestdummy|*_footdummy)  # SCHEME_nearestdummy / _footdummy: dummies take the pressure of
+      # their nearest edge particle / of their wall foot point (scheme.dummy_pressure_point)
+      local point=nearest_edge; [[ $1 == *_footdummy ]] && point=foot_point
+      local base_keys; base_keys=$(scheme_keys "${1%_*dummy}") || return 2
+      echo "$base_keys scheme.dummy_pressure_point=$point" ;;
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
     modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
-    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv or _enddiv, and / or _cflC)" >&2; return 2 ;;
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy or _footdummy, and / or _cflC)" >&2; return 2 ;;
   esac
 }
 

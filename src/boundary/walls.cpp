@@ -9,7 +9,7 @@ void WallPressureRule::apply(ParticleStore& s, const std::vector<double>& offset
   const std::size_t n = s.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a)
-    if (s.kind[a] == Kind::dummy) s.p[a] = s.p[s.owner[a]] + offset[a];
+    if (s.kind[a] == Kind::dummy) s.p[a] = at_dummy_source(s, s.p, a) + offset[a];
 }
 
 namespace {
@@ -30,7 +30,7 @@ public:
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a)
       offset[a] = s.kind[a] == Kind::dummy
-                      ? density * body_force_x * (s.x[a] - s.x[s.owner[a]])
+                      ? density * body_force_x * (s.x[a] - at_dummy_source(s, s.x, a))
                       : 0.0;
   }
 };

@@ -73,6 +73,15 @@ void build_wall_stencil(const NeighbourList& list, const ParticleStore& s, Kerne
   }
 }
 
+/// Value of `field` at the wall point dummy d takes its pressure from: its owner edge
+/// particle's, or with an interpolation partner (scheme.dummy_pressure_point = 'foot_point',
+/// geometry/channel.cpp) the linear interpolation at the foot of its normal.
+inline double at_dummy_source(const ParticleStore& s, const std::vector<double>& field, std::size_t d) {
+  const std::int32_t o = s.owner[d], q = s.partner[d];
+  if (q < 0) return field[o];
+  return s.owner_weight[d] * field[o] + (1 - s.owner_weight[d]) * field[q];
+}
+
 class WallPressureRule {
 public:
   virtual ~WallPressureRule() = default;
@@ -82,13 +91,14 @@ public:
   /// offset[d] for every dummy d (0 elsewhere) given the driving body force F_e (along x).
   virtual void offsets(const ParticleStore& particles, double body_force_x, double density,
                        std::vector<double>& offset) const = 0;
-  /// Sets every dummy's pressure from the solved unknowns.
+  /// Sets every dummy's pressure (owned and ghost) from the solved unknowns; the ghosts'
+  /// pressures must be current.
   virtual void apply(ParticleStore& particles, const std::vector<double>& offset) const;
 };
 
 /// 'copy_normal': offset 0, the paper's "allocated to the dummy particles in their normal
 ///   direction" (dp/dn = 0 at the wall).
-/// 'body_force': offset rho F_e . (r_dummy - r_edge), the wall-normal momentum balance
+/// 'body_force': offset rho F_e . (r_dummy - r_edge) (r_edge: at_dummy_source of x), the wall-normal momentum balance
 ///   dp/dn = rho F_e . n of a wall at rest (viscous part neglected), so the driving force does
 ///   not push fluid into the front of the body.
 /// 'extrapolated': Adami et al. (2012) Eq. 27 with the wall at rest,

@@ -1,10 +1,46 @@
 #include "geometry/channel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
 namespace isph {
+
+namespace {
+
+/// scheme.dummy_pressure_point = 'foot_point': dummy d takes its pressure at the foot point of
+/// its wall normal, interpolated linearly between its owner (the edge particle nearest the
+/// foot) and the edge particle next to the foot on the other side, instead of the owner's
+/// pressure alone. On the circle the dummy rings hold fewer particles than the edge ring, so a
+/// dummy's foot lies up to half an edge spacing from its owner, and the nearest-edge pressure
+/// is a first-order sample of a pressure that varies around the body; on the square and the
+/// plates every dummy lies on an edge particle's normal and keeps owner_weight = 1.
+void set_foot_point_partner(ParticleStore& s, std::int64_t first_edge, std::int64_t end_edge,
+                            const WallPoint& foot, std::size_t d, double dr) {
+  const std::int64_t o = s.owner_id[d];
+  const double fx = foot.x - s.x[o], fy = foot.y - s.y[o];
+  if (std::hypot(fx, fy) < 1e-9 * dr) return;  // on the owner's normal
+  std::int64_t partner = -1;
+  double nearest = std::numeric_limits<double>::max();
+  for (std::int64_t e = first_edge; e < end_edge; ++e) {
+    if (e == o) continue;
+    const double ex = s.x[e] - s.x[o], ey = s.y[e] - s.y[o];
+    if (fx * ex + fy * ey <= 0) continue;  // on the owner's other side
+    const double dist = std::hypot(s.x[e] - foot.x, s.y[e] - foot.y);
+    if (dist < nearest - 1e-12) {
+      nearest = dist;
+      partner = e;
+    }
+  }
+  if (partner < 0) return;
+  const double ex = s.x[partner] - s.x[o], ey = s.y[partner] - s.y[o];
+  const double t = std::clamp((fx * ex + fy * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  s.partner_id[d] = partner;
+  s.owner_weight[d] = 1 - t;
+}
+
+}  // namespace
 
 Channel build_channel(const Parameters& prm) {
   const auto& g = prm.geometry;
@@ -62,7 +98,7 @@ Channel build_channel(const Parameters& prm) {
     }
   }
   // Body: edge layer on the surface, dummy layers inside, each dummy owned by the edge
-  // particle nearest to the surface point on its normal.
+  // particle nearest to the surface point on its normal (and, with 'foot_point', a partner).
   if (ch.body) {
     const std::int64_t first_edge = static_cast<std::int64_t>(s.size());
     for (const auto& e : ch.body->edge_points(dr))
@@ -80,6 +116,8 @@ Channel build_channel(const Parameters& prm) {
         }
       }
       s.push_back(d.x, d.y, Kind::dummy, Wall::body, owner, foot.nx, foot.ny);
+      if (prm.scheme.dummy_pressure_point == "foot_point")
+        set_foot_point_partner(s, first_edge, end_edge, foot, s.size() - 1, dr);
     }
   }
   s.refresh_owner_indices();

@@ -191,6 +191,12 @@ const std::vector<KeySpec>& key_table() {
                  "dp/dn = 0), plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n), "
                  "or every wall particle's from the fluid around it with the body force, Adami et "
                  "al. (2012) Eq. 27 ('extrapolated', solved with the PPE)"),
+      string_key("scheme", "dummy_pressure_point", &P::scheme, &SchemeParams::dummy_pressure_point,
+                 "nearest_edge", {"nearest_edge", "foot_point"},
+                 "where on the wall a dummy takes the pressure the wall_pressure rule starts from: "
+                 "its owner, the edge particle nearest the foot of its normal (the paper), or the "
+                 "foot point itself, interpolated between the two edge particles around it "
+                 "(differs on the circle only)"),
       string_key("scheme", "wall_velocity", &P::scheme, &SchemeParams::wall_velocity, "zero",
                  {"zero", "extrapolated"},
                  "wall velocity in the viscous term: zero (the paper) or the fluid velocity "

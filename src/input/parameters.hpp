@@ -32,6 +32,7 @@ struct SchemeParams {
   double h_over_dr;           // smoothing length over dr
   std::string viscous;        // 'monaghan' or 'morris'
   std::string wall_pressure;  // 'copy_normal', 'body_force' or 'extrapolated'
+  std::string dummy_pressure_point;  // 'nearest_edge' (owner's pressure) or 'foot_point'
   std::string wall_velocity;  // 'zero' or 'extrapolated' (viscous term's wall velocity)
   std::string gradient_correction;   // 'none' or 'renormalised' (gradient and divergence)
   std::string laplacian_correction;  // 'none' or 'renormalised' (PPE Laplacian)

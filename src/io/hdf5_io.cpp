@@ -261,7 +261,12 @@ RestartState read_restart(const std::string& path) {
     s.kind[i] = static_cast<Kind>(kind[i]);
     s.wall[i] = static_cast<Wall>(wall[i]);
   }
+  // The interpolation partners are geometry, not state: Simulation::restore takes them from
+  // the channel it builds, so a restart may switch scheme.dummy_pressure_point.
+  s.partner_id.assign(n, -1);
+  s.owner_weight.assign(n, 1.0);
   s.owner.assign(n, -1);
+  s.partner.assign(n, -1);
   s.refresh_owner_indices();
   st.time = read_scalar<double>(file.id, "time", path);
   st.step = read_scalar<std::int64_t>(file.id, "step", path);

@@ -9,12 +9,13 @@ namespace isph {
 namespace {
 
 // A particle travels as one record of doubles (ids and kinds are exact as doubles up to 2^53).
-constexpr int particle_record = 11;
+constexpr int particle_record = 13;
 
 void pack(const ParticleStore& s, std::size_t a, std::vector<double>& out) {
   out.insert(out.end(), {s.x[a], s.y[a], s.u[a], s.v[a], s.p[a], s.normal_x[a], s.normal_y[a],
                          static_cast<double>(s.kind[a]), static_cast<double>(s.wall[a]),
-                         static_cast<double>(s.id[a]), static_cast<double>(s.owner_id[a])});
+                         static_cast<double>(s.id[a]), static_cast<double>(s.owner_id[a]),
+                         static_cast<double>(s.partner_id[a]), s.owner_weight[a]});
 }
 
 void append(ParticleStore& s, const double* r) {
@@ -22,7 +23,8 @@ void append(ParticleStore& s, const double* r) {
   s.p.push_back(r[4]); s.normal_x.push_back(r[5]); s.normal_y.push_back(r[6]);
   s.kind.push_back(static_cast<Kind>(r[7])); s.wall.push_back(static_cast<Wall>(r[8]));
   s.id.push_back(static_cast<std::int64_t>(r[9])); s.owner_id.push_back(static_cast<std::int64_t>(r[10]));
-  s.owner.push_back(-1);
+  s.partner_id.push_back(static_cast<std::int64_t>(r[11])); s.owner_weight.push_back(r[12]);
+  s.owner.push_back(-1); s.partner.push_back(-1);
 }
 
 /// Keeps the particles with keep[a] (order preserved).
@@ -34,6 +36,7 @@ void compact(ParticleStore& s, const std::vector<char>& keep) {
     s.kind[out] = s.kind[a]; s.wall[out] = s.wall[a]; s.id[out] = s.id[a];
     s.owner_id[out] = s.owner_id[a]; s.normal_x[out] = s.normal_x[a];
     s.normal_y[out] = s.normal_y[a];
+    s.partner_id[out] = s.partner_id[a]; s.owner_weight[out] = s.owner_weight[a];
     ++out;
   }
   s.resize(out);
@@ -178,7 +181,10 @@ void DomainDecomposition::exchange_ghosts(ParticleStore& s, std::vector<std::int
     for (std::size_t a = 0; a < owned_; ++a) {
       const double d = box_.wrap_dx(s.x[a] - centre_q);
       if (d < lo || d > hi) continue;
-      if (s.kind[a] == Kind::dummy) mark(s.owner[a]);  // its pressure comes from the edge
+      if (s.kind[a] == Kind::dummy) {  // its pressure comes from the edge
+        mark(s.owner[a]);
+        if (s.partner[a] >= 0) mark(s.partner[a]);
+      }
       mark(a);
     }
     for (std::int32_t a : send_index_[q]) {

@@ -7,7 +7,8 @@
 // - Fluid particles belong to the slab holding their x. Wall particles never move; an edge
 //   particle belongs to the slab holding it, a dummy to its edge particle's rank, so the
 //   dummy's pressure rule (boundary/walls.hpp) and its PPE column stay local. A ghost dummy is
-//   always sent with its edge particle.
+//   always sent with its edge particle (and its second, interpolation edge particle, which for
+//   an owned dummy is at most one edge spacing from the first, so inside the halo).
 // - Migration (fluid that has drifted into another slab goes to that slab's rank) happens only
 //   when the caller asks, i.e. when the PPE rows are renumbered and a new AMG hierarchy is
 //   built, because the hypre row partition must not change under a reused hierarchy. Between
@@ -54,7 +55,7 @@ public:
   /// Hands owned fluid particles outside this rank's slab to the slab's rank (no ghosts present).
   void migrate(ParticleStore& s);
   /// Appends ghosts: every particle of another rank within `halo_width` of this rank's extent,
-  /// and the edge particle of every ghost dummy. `column` (one entry per owned particle: its
+  /// and the edge particle(s) of every ghost dummy. `column` (one entry per owned particle: its
   /// global PPE column, -1 for a dummy) is extended with the ghosts' columns.
   void exchange_ghosts(ParticleStore& s, std::vector<std::int32_t>& column);
   /// Refreshes the ghost entries of per-particle fields from their owners (same ghosts as the

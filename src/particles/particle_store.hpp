@@ -21,7 +21,13 @@ struct ParticleStore {
   std::vector<std::int64_t> id;        // permanent label, 0..N-1
   std::vector<std::int64_t> owner_id;  // dummy: id of its edge particle on the wall normal; else -1
   std::vector<double> normal_x, normal_y;  // wall particles: outward wall normal (into the fluid)
+  // dummy with scheme.dummy_pressure_point = 'foot_point': the second edge particle around the
+  // foot point of its wall normal (-1: none) and the owner's share of the interpolation,
+  // p_dummy = owner_weight p_owner + (1 - owner_weight) p_partner (+ the rule's offset).
+  std::vector<std::int64_t> partner_id;
+  std::vector<double> owner_weight;
   std::vector<std::int32_t> owner;         // index of owner_id after the last reorder
+  std::vector<std::int32_t> partner;       // index of partner_id after the last reorder
   std::vector<std::int32_t> index_of_id;   // scratch of refresh_owner_indices: id -> index
 
   std::size_t size() const { return x.size(); }
@@ -30,8 +36,9 @@ struct ParticleStore {
                  double ny);
   /// Applies `order` (new index -> old index) to every field, then refreshes `owner`.
   void reorder(const std::vector<std::int32_t>& order);
-  /// Recomputes `owner` (indices) from `owner_id` (permanent labels); -1 where the owner is
-  /// not in this store (it is always there for a dummy, see parallel/domain_decomposition.hpp).
+  /// Recomputes `owner` and `partner` (indices) from `owner_id` and `partner_id` (permanent
+  /// labels); -1 where the particle is not in this store (both always are for a dummy, see
+  /// parallel/domain_decomposition.hpp).
   void refresh_owner_indices();
   std::size_t count(Kind k) const;
   std::size_t held_bytes() const;  // memory of the arrays (capacity)

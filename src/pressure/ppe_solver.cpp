@@ -69,11 +69,13 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
                           ? sys.row_of_id[reference_id] : -1;
   const std::size_t rows = sys.rows();
   // Room for the diagonal plus one entry per neighbour; rows are compacted afterwards.
+  // (twice that with interpolated dummies: a dummy neighbour may add two edge columns).
+  const bool partners = std::any_of(s.partner.begin(), s.partner.end(), [](std::int32_t q) { return q >= 0; });
   std::vector<std::int64_t>& capacity = sys.capacity;
   capacity.assign(rows + 1, 0);
   for (std::size_t r = 0; r < rows; ++r) {
     const auto a = sys.row_particle[r];
-    capacity[r + 1] = capacity[r] + (list.offset[a + 1] - list.offset[a]) + 1;
+    capacity[r + 1] = capacity[r] + (partners ? 2 : 1) * (list.offset[a + 1] - list.offset[a]) + 1;
   }
   std::vector<std::int32_t>& column = sys.wide_column;
   std::vector<double>& value = sys.wide_value;
@@ -129,6 +131,17 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
           // A dummy that is not an unknown takes its edge particle's pressure plus an offset.
           const bool tied = sys.column_of[b] < 0;
           if (tied) offset_source += w * dummy_offset[b];
+          if (tied && s.partner[b] >= 0) {
+            // ... or the pressure interpolated between two edge particles (at_dummy_source).
+            diagonal += w;
+            const double share[2] = {s.owner_weight[b], 1 - s.owner_weight[b]};
+            const std::int32_t edge_column[2] = {sys.column_of[s.owner[b]], sys.column_of[s.partner[b]]};
+            for (int e = 0; e < 2; ++e) {
+              if (edge_column[e] == own_column) diagonal -= w * share[e];
+              else entries.emplace_back(edge_column[e], -w * share[e]);
+            }
+            continue;
+          }
           const std::int32_t b_column = tied ? sys.column_of[s.owner[b]] : sys.column_of[b];
           if (b_column == own_column) continue;  // p_a - p_a: no coupling
           diagonal += w;
@@ -153,7 +166,7 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
       value[out++] = diagonal;
       for (std::size_t e = 0; e < entries.size(); ++e) {
         if (out > capacity[r] + 1 && column[out - 1] == entries[e].first) {
-          value[out - 1] += entries[e].second;  // two dummies sharing an owner
+          value[out - 1] += entries[e].second;  // two dummies sharing an edge particle
         } else {
           column[out] = entries[e].first;
           value[out++] = entries[e].second;
@@ -448,3 +461,4 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
 }
 
 }  // namespace isph
+

@@ -92,7 +92,8 @@ struct PressureOptions {
 };
 
 /// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
-/// b has p_b = p_owner(b) + dummy_offset[b] (boundary/walls.hpp), the offsets moving to the
+/// b has p_b = p_owner(b) + dummy_offset[b] (or the interpolation of at_dummy_source between
+/// its owner and partner, boundary/walls.hpp), the offsets moving to the
 /// right-hand side; the reference particle's row is p = 0. Needs number_unknowns first and
 /// column_of for every neighbour.
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,

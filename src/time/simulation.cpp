@@ -114,7 +114,20 @@ void Simulation::restore(const RestartState& st) {
       st.particles.count(Kind::edge) != built.count(Kind::edge))
     throw std::runtime_error(params_.restart.file +
                              ": restart state does not match the geometry of the parameters");
+  // Wall particles never move: their interpolation partners are the built geometry's (by id;
+  // particles_ is the built store itself, so keep them before it is overwritten).
+  std::vector<std::int64_t> partner_of_id(built.size());
+  std::vector<double> owner_weight_of_id(built.size());
+  for (std::size_t a = 0; a < built.size(); ++a) {
+    partner_of_id.at(built.id[a]) = built.partner_id[a];
+    owner_weight_of_id.at(built.id[a]) = built.owner_weight[a];
+  }
   particles_ = st.particles;
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
+    particles_.partner_id[a] = partner_of_id.at(particles_.id[a]);
+    particles_.owner_weight[a] = owner_weight_of_id.at(particles_.id[a]);
+  }
+  particles_.refresh_owner_indices();
   time_ = st.time;
   step_ = st.step;
   body_force_ = st.body_force;
@@ -335,8 +348,9 @@ void Simulation::solve_pressure() {
   times_.add(Stage::amg_setup, report_.ppe.setup_seconds);
   times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
   for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
-  wall_pressure_->apply(particles_, dummy_offset_);
+  // Ghost edge particles first: a dummy's interpolation partner may live on another rank.
   decomposition_.update_ghosts({&particles_.p});
+  wall_pressure_->apply(particles_, dummy_offset_);
 }
 
 namespace {

@@ -113,3 +113,90 @@ TEST(WallPressure, ExtrapolationRowsHoldForTheWallNormalMomentumBalance) {
   for (std::size_t r = 0; r < sys.rows(); ++r)
     EXPECT_EQ(sys.source_row[r] != 0, s.kind[sys.row_particle[r]] == Kind::fluid);
 }
+
+namespace {
+// Largest |p_dummy - p(foot)| over the body's dummies for a linear pressure on the edge
+// particles, with the dummies set by the copy_normal rule (offset 0).
+double dummy_foot_error(const std::string& point, double* edge_spacing) {
+  const Parameters p = default_parameters({"geometry.body=circle", "geometry.dr=0.1",
+                                           "scheme.dummy_pressure_point=" + point});
+  Channel ch = build_channel(p);
+  ParticleStore& s = ch.particles;
+  auto linear = [](double x, double y) { return 2.0 * x - 3.0 * y; };
+  for (std::size_t a = 0; a < s.size(); ++a) s.p[a] = s.kind[a] == Kind::edge ? linear(s.x[a], s.y[a]) : 0.0;
+  auto rule = make_wall_pressure_rule("copy_normal");
+  std::vector<double> offset;
+  rule->offsets(s, 0.0, 1.0, offset);
+  rule->apply(s, offset);
+  double worst = 0;
+  *edge_spacing = 0;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (s.wall[a] != Wall::body || s.kind[a] != Kind::dummy) continue;
+    const WallPoint foot = ch.body->closest_surface_point(s.x[a], s.y[a]);
+    worst = std::max(worst, std::fabs(s.p[a] - linear(foot.x, foot.y)));
+    if (s.partner[a] >= 0) {
+      EXPECT_GE(s.owner_weight[a], 0.5);  // the owner is the nearer of the two
+      EXPECT_LE(s.owner_weight[a], 1.0);
+      *edge_spacing = std::max(*edge_spacing, std::hypot(s.x[s.owner[a]] - s.x[s.partner[a]],
+                                                         s.y[s.owner[a]] - s.y[s.partner[a]]));
+    }
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(WallPressure, FootPointDummiesTakeTheWallPressureAtTheirFoot) {
+  double spacing = 0, unused = 0;
+  const double foot = dummy_foot_error("foot_point", &spacing);
+  const double nearest = dummy_foot_error("nearest_edge", &unused);
+  std::printf("linear wall pressure, |p_dummy - p(foot)|: %.3g (foot point) vs %.3g (nearest edge)\n",
+              foot, nearest);
+  // The partners are neighbours on the edge ring (spacing pi D / 32 at D/10).
+  EXPECT_NEAR(spacing, M_PI / 32, 1e-3);
+  // Nearest edge: off by up to half a spacing along the wall (|grad p| = sqrt(13)).
+  EXPECT_GT(nearest, 0.3 * 0.5 * spacing * std::sqrt(13.0));
+  // Foot point: only the chord's sagitta, R (1 - cos(pi / 32)) = 0.0024 D, remains.
+  EXPECT_LT(foot, std::sqrt(13.0) * 0.5 * (1 - std::cos(M_PI / 32)) * 1.01);
+  EXPECT_LT(foot, 0.1 * nearest);
+}
+
+TEST(WallPressure, PressureRowsEliminateInterpolatedDummiesExactly) {
+  // The PPE rows with the dummies eliminated (p_dummy = at_dummy_source + offset) give the same
+  // residual as the Laplacian summed over every neighbour with the dummies' pressures set.
+  ChannelWithList c({"geometry.body=circle", "geometry.upstream_length=3",
+                     "geometry.downstream_length=5", "geometry.dr=0.1",
+                     "scheme.dummy_pressure_point=foot_point"});
+  auto& s = c.channel.particles;
+  PressureSystem sys;
+  number_unknowns(s, s.size(), true, MPI_COMM_WORLD, sys, false);
+  std::vector<double> divergence(s.size(), 0.0), offset;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    s.p[a] = std::sin(s.x[a]) * std::cos(2 * s.y[a]) + 0.3 * s.x[a];  // any smooth field
+    divergence[a] = std::cos(s.x[a] + s.y[a]);
+  }
+  auto rule = make_wall_pressure_rule("body_force");
+  rule->offsets(s, 0.7, 1.0, offset);
+  rule->apply(s, offset);
+  const double rho = 1.0, dr = 0.1, dt = 0.01, h = c.params.smoothing_length(), eta2 = 0.01 * h * h;
+  assemble_pressure_system(c.list, s, divergence, offset, dt, dr * dr, rho, eta2, -1, sys);
+  int checked = 0, with_partner = 0;
+  double worst = 0;
+  for (std::size_t r = 0; r < sys.rows(); ++r) {
+    const auto a = sys.row_particle[r];
+    if (std::hypot(s.x[a], s.y[a]) > 1.0) continue;  // rows around the body
+    double assembled = -sys.rhs[r];
+    for (std::int64_t k = sys.row_offset[r]; k < sys.row_offset[r + 1]; ++k)
+      assembled += sys.value[k] * s.p[sys.row_particle[sys.column[k]]];
+    double direct = divergence[a] / dt;
+    for (std::int64_t k = c.list.offset[a]; k < c.list.offset[a + 1]; ++k) {
+      const auto b = c.list.index[k];
+      with_partner += s.partner[b] >= 0;
+      direct -= laplacian_weight(c.list.F[k], c.list.r2[k], eta2, dr * dr, rho) * (s.p[a] - s.p[b]);
+    }
+    worst = std::max(worst, std::fabs(assembled - direct) / (std::fabs(direct) + 1.0));
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_GT(with_partner, 100);
+  EXPECT_LT(worst, 1e-10);
+}
