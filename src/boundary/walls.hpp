@@ -91,8 +91,8 @@ public:
   /// offset[d] for every dummy d (0 elsewhere) given the driving body force F_e (along x).
   virtual void offsets(const ParticleStore& particles, double body_force_x, double density,
                        std::vector<double>& offset) const = 0;
-  /// Sets every dummy's pressure (owned and ghost) from the solved unknowns; the ghosts'
-  /// pressures must be current.
+  /// Sets every dummy's pressure from the solved unknowns (a ghost dummy's is refreshed from
+  /// its rank afterwards).
   virtual void apply(ParticleStore& particles, const std::vector<double>& offset) const;
 };
 

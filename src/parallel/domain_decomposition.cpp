@@ -61,10 +61,22 @@ DomainDecomposition::DomainDecomposition(MPI_Comm comm, const DomainBox& box, do
     const std::size_t h = global.kind[a] == Kind::dummy ? index_of_id.at(global.owner_id[a]) : a;
     home[a] = box.wrap_x(global.x[h]) - box.x_min;
   }
+  // The edge particles a dummy interpolates between (its owner and partner) stay on one rank:
+  // a cut that would pass between them moves behind the last of them.
+  double tied_lo = box.length_x, tied_hi = -1;
+  for (std::size_t a = 0; a < global.size(); ++a) {
+    if (global.kind[a] != Kind::dummy || global.partner_id[a] < 0) continue;
+    for (std::int64_t e : {global.owner_id[a], global.partner_id[a]}) {
+      const double x = home[index_of_id.at(e)];
+      tied_lo = std::min(tied_lo, x);
+      tied_hi = std::max(tied_hi, x);
+    }
+  }
   std::sort(home.begin(), home.end());
   for (int r = 1; r < ranks_; ++r) {
     const std::size_t k = global.size() * r / ranks_;
     cuts_[r] = 0.5 * (home[k - 1] + home[k]);
+    if (cuts_[r] > tied_lo && cuts_[r] <= tied_hi) cuts_[r] = tied_hi + 1e-9 * box.length_x;
   }
   for (int r = 0; r < ranks_; ++r)
     if (cuts_[r + 1] - cuts_[r] < 2 * halo_width)

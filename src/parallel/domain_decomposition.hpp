@@ -7,14 +7,15 @@
 // - Fluid particles belong to the slab holding their x. Wall particles never move; an edge
 //   particle belongs to the slab holding it, a dummy to its edge particle's rank, so the
 //   dummy's pressure rule (boundary/walls.hpp) and its PPE column stay local. A ghost dummy is
-//   always sent with its edge particle (and its second, interpolation edge particle, which for
-//   an owned dummy is at most one edge spacing from the first, so inside the halo).
+//   always sent with its edge particle, and with its second, interpolation edge particle
+//   (scheme.dummy_pressure_point = 'foot_point'), which the cuts keep on the same rank.
 // - Migration (fluid that has drifted into another slab goes to that slab's rank) happens only
 //   when the caller asks, i.e. when the PPE rows are renumbered and a new AMG hierarchy is
 //   built, because the hypre row partition must not change under a reused hierarchy. Between
 //   migrations particles drift a few tenths of dr past their slab; ghosts are chosen against
 //   each rank's actual extent, so the drift costs a few more ghosts, never a missing neighbour.
-// - Slab cuts split the initial particles into equal counts, so the body's slab is not heavier.
+// - Slab cuts split the initial particles into equal counts, so the body's slab is not heavier;
+//   a cut between two edge particles that a dummy interpolates between moves behind the body.
 // - With one rank every call is a no-op or a copy: the serial run is unchanged bit for bit.
 #pragma once
 #include <mpi.h>

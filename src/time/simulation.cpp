@@ -348,9 +348,8 @@ void Simulation::solve_pressure() {
   times_.add(Stage::amg_setup, report_.ppe.setup_seconds);
   times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
   for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
-  // Ghost edge particles first: a dummy's interpolation partner may live on another rank.
-  decomposition_.update_ghosts({&particles_.p});
   wall_pressure_->apply(particles_, dummy_offset_);
+  decomposition_.update_ghosts({&particles_.p});
 }
 
 namespace {

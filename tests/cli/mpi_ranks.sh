@@ -3,7 +3,8 @@
 # pressure solver's tolerance, the same particle counts and flow rate; a run written by 2 ranks
 # continues on 1; a blow-up on 2 ranks is reported like one on 1 rank. The same agreement holds
 # for the modern scheme with the extrapolated wall conditions (wall particles as PPE unknowns,
-# their stencils and mirrored velocities across the slab cuts).
+# their stencils and mirrored velocities across the slab cuts) and for dummies interpolated
+# between edge particles of two ranks.
 # Usage: mpi_ranks.sh ISPH INPUT
 set -u
 isph=$1
@@ -69,6 +70,21 @@ for ranks in 1 2; do
     { echo "FAIL: modern scheme, $ranks rank(s) exited with $?"; cat "$work/m$ranks.log"; fail=1; }
 done
 [ $fail -eq 0 ] && compare "$work/m1" "$work/m2" "modern scheme, extrapolated walls, 2 ranks"
+# Dummies interpolated between two edge particles (scheme.dummy_pressure_point = 'foot_point')
+# in a channel 3 D either side of the body, where the equal-count cut of 2 ranks falls through
+# it: the cut moves behind the last edge particle a dummy interpolates to (x = 0.49 D), so that
+# a dummy's two edge particles share a rank, and the run agrees with 1 rank (solver tolerance
+# 1e-9: in this short channel the 1e-6 of the other runs moves U_b by 5e-9; measured 1e-9 in Cd).
+foot=(scheme.scheme=modern scheme.dummy_pressure_point=foot_point geometry.downstream_length=3
+      ppe.tolerance=1e-9)
+for ranks in 1 2; do
+  run "$ranks" "$work/f$ranks" "${foot[@]}" ||
+    { echo "FAIL: foot-point dummies, $ranks rank(s) exited with $?"; cat "$work/f$ranks.log"; fail=1; }
+done
+cut=$(sed -n 's/^ranks: 2 slabs along x, cuts at //p' "$work/f2.log")
+awk -v c="$cut" 'BEGIN { exit !(c > 0.4 && c < 0.6) }' ||
+  { echo "FAIL: foot-point dummies: the slab cut (x = '$cut') is not just behind the body"; fail=1; }
+[ $fail -eq 0 ] && compare "$work/f1" "$work/f2" "foot-point dummies, 2 ranks, the cut moved behind the body"
 # The 2-rank restart file holds the whole state: one rank continues it.
 run 1 "$work/cont" restart.file="$work/r2/restart.h5" time.max_steps=5 ||
   { echo "FAIL: 1 rank could not continue the 2-rank restart"; cat "$work/cont.log"; fail=1; }
