@@ -29,14 +29,15 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
       local point=nearest_edge; [[ $1 == *_footdummy ]] && point=foot_point
       local base_keys; base_keys=$(scheme_keys "${1%_*dummy}") || return 2
       echo "$base_keys scheme.dummy_pressure_point=$point" ;;
-    *_mirrorvel)  # SCHEME_mirrorvel: that scheme with the mirrored wall velocity in the viscous
-      # term (scheme.wall_velocity = 'extrapolated')
-      local base_keys; base_keys=$(scheme_keys "${1%_mirrorvel}") || return 2
-      echo "$base_keys scheme.wall_velocity=extrapolated" ;;
+    *_mirrorvel|*_zerovel)  # SCHEME_mirrorvel / _zerovel: the viscous term's wall velocity the
+      # fluid's mirrored through the wall / zero (scheme.wall_velocity = 'extrapolated' / 'zero')
+      local rule=extrapolated; [[ $1 == *_zerovel ]] && rule=zero
+      local base_keys; base_keys=$(scheme_keys "${1%_*vel}") || return 2
+      echo "$base_keys scheme.wall_velocity=$rule" ;;
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
     modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
-    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy, _footdummy or _mirrorvel, and / or _cflC)" >&2; return 2 ;;
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy, _footdummy, _mirrorvel or _zerovel, and / or _cflC)" >&2; return 2 ;;
   esac
 }
 

@@ -421,6 +421,8 @@ void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) 
       {"wall_pressure", "body_force"},
       {"shifting", "xu2009"},
       {"divergence_positions", "end"},
+      {"dummy_pressure_point", "foot_point"},
+      {"wall_velocity", "extrapolated"},
   };
   for (const auto& [key, value] : preset) {
     if (origins.count("scheme." + key)) continue;

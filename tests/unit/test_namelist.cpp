@@ -142,6 +142,10 @@ TEST(Namelist, ModernPresetFillsOnlyKeysTheInputLeavesUnset) {
   EXPECT_EQ(modern.scheme.shifting, "xu2009");
   EXPECT_EQ(modern.scheme.divergence_positions, "end");
   EXPECT_EQ(lee.scheme.divergence_positions, "start");
+  EXPECT_EQ(modern.scheme.dummy_pressure_point, "foot_point");
+  EXPECT_EQ(lee.scheme.dummy_pressure_point, "nearest_edge");
+  EXPECT_EQ(modern.scheme.wall_velocity, "extrapolated");
+  EXPECT_EQ(lee.scheme.wall_velocity, "zero");
   const auto path = write_case("modern", "&scheme\n scheme = 'modern'\n wall_pressure = 'copy_normal'\n/\n");
   const Parameters mixed = load_parameters(path, {"scheme.laplacian_correction=none"});
   EXPECT_EQ(mixed.scheme.wall_pressure, "copy_normal");
