@@ -128,12 +128,16 @@ double dummy_foot_error(const std::string& point, double* edge_spacing) {
   std::vector<double> offset;
   rule->offsets(s, 0.0, 1.0, offset);
   rule->apply(s, offset);
-  double worst = 0;
+  double worst = 0, owner_offset = 0;
+  int dummies = 0, partnered = 0;
   *edge_spacing = 0;
   for (std::size_t a = 0; a < s.size(); ++a) {
     if (s.wall[a] != Wall::body || s.kind[a] != Kind::dummy) continue;
     const WallPoint foot = ch.body->closest_surface_point(s.x[a], s.y[a]);
     worst = std::max(worst, std::fabs(s.p[a] - linear(foot.x, foot.y)));
+    owner_offset = std::max(owner_offset, std::hypot(s.x[s.owner[a]] - foot.x, s.y[s.owner[a]] - foot.y));
+    ++dummies;
+    partnered += s.partner[a] >= 0;
     if (s.partner[a] >= 0) {
       EXPECT_GE(s.owner_weight[a], 0.5);  // the owner is the nearer of the two
       EXPECT_LE(s.owner_weight[a], 1.0);
@@ -141,6 +145,8 @@ double dummy_foot_error(const std::string& point, double* edge_spacing) {
                                                          s.y[s.owner[a]] - s.y[s.partner[a]]));
     }
   }
+  std::printf("%s: %d of %d body dummies interpolate; owner up to %.4f D from the foot\n",
+              point.c_str(), partnered, dummies, owner_offset);
   return worst;
 }
 }  // namespace
