@@ -34,6 +34,8 @@ add_test(NAME cli.blow_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/blow_up.s
 # The post-processing chain on a small run recorded by the test: force statistics, spectrum,
 # recirculation length, figures and the Table 1 tool.
 add_test(NAME cli.postproc_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/postproc_pipeline.sh $<TARGET_FILE:isph> $<TARGET_FILE_DIR:isph-forces> ${CMAKE_SOURCE_DIR})
+# The force-measure check (postproc/force_measures.py) on solver states with known pressure fields.
+add_test(NAME cli.force_measures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/force_measures.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR})
 # Starting from a coarser run's state; ending at a wall-clock limit; continuing in place.
 add_test(NAME cli.initial_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/initial_field.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 add_test(NAME cli.wall_limit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wall_limit.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
