@@ -122,7 +122,7 @@ def measures(run_dir, points=400):
         "cd_p_pair_level_zero": cd_pair_zero,
         "edge_level": edge_level,
         "cd_per_unit_level": cd_per_level,
-        # Force of a unit pressure over D: the continuum gives +1 on the front half, -1 behind.
+        # A unit pressure's x-force through the fluid ahead of / behind the body (docstring).
         "front_weight_per_D": unit_x[x[fluid] < 0].sum() / diameter,
         "rear_weight_per_D": unit_x[x[fluid] > 0].sum() / diameter,
     }

@@ -17,7 +17,7 @@ for body in square circle; do
     output.directory="$work/$body" >"$work/$body.log" 2>&1 ||
     { echo "FAIL: $body run exited non-zero"; cat "$work/$body.log"; exit 1; }
   /usr/bin/python3 - "$work/$body" "$body" "$src/postproc" <<'PY' || fail=1
-import math, shutil, sys
+import math, sys
 import h5py
 sys.path.insert(0, sys.argv[3])
 import force_measures
@@ -36,8 +36,8 @@ for name, field, expected in [("uniform", lambda x: 7.0 + 0 * x, 0.0),
         for key in ("cd_p_pair", "cd_p_surface"):
             if abs(got[key]) > 1e-9: bad.append(f"{name}: {key} = {got[key]:.3g}, expected 0")
     else:
-        # The square's corners are kinks of the integrand's support only; the circle's
-        # quadrature error is O(points^-2).
+        # Exact on the square's faces (MLS reproduces linear fields, midpoint rule on a linear
+        # integrand); on the circle the midpoint rule's error is O(points^-2), far below 1e-6 at 8000 points.
         if abs(got["cd_p_surface"] - expected) > 1e-6 * expected:
             bad.append(f"{name}: cd_p_surface = {got['cd_p_surface']:.9f}, expected {expected:.9f}")
     print(f"{body} {name}: cd_p_pair {got['cd_p_pair']:.6g} cd_p_surface {got['cd_p_surface']:.9g} (expected {expected:.9g})")
