@@ -25,6 +25,18 @@ Reads RUN_DIR/restart.h5 (the run's last state) and RUN_DIR/parameters.nml; prin
                          moving-least-squares fit to the fluid particles within the kernel
                          support (kernel-weighted): level-free and independent of the gap, but it
                          smooths the pressure peaks over the support
+  cd_p_edge              -2/(rho U0^2 D) \\oint p n_x ds on the polygon through the body's edge
+                         particles (which sit on the surface, README "What the solver does") with
+                         their own PPE pressures, trapezoidal rule: level-free (the polygon's n ds
+                         sum to 0) and exact for a linear pressure on the polygon, whose area is the
+                         body's (square) or the inscribed polygon's (circle)
+  cd_v_surface           2/(rho U0^2 D) \\oint mu du_x/dn ds at the surface points: at a no-slip wall
+                         the viscous traction is mu du/dn; du/dn from a kernel-weighted least-squares
+                         fit u = g d + c d^2 + e d s to the fluid particles (d: distance from the
+                         surface, s: along it; u = 0 on the surface built in; on the square only the
+                         fluid over the same face), so it sits on the true surface, unlike the pair
+                         sum (forces.csv's cd_v), whose interface is half a spacing outside it
+  cd_surface             cd_p_edge + cd_v_surface: the drag with both parts on the true surface
 """
 import math
 import sys
@@ -82,6 +94,45 @@ def surface_points(body, diameter, points):
     return half * normal, normal, np.full(4 * points, math.pi * diameter / (4 * points))
 
 
+def edge_polygon_normals(x, y):
+    """Order the body's edge particles round the body (centred at 0) and give each the outward
+    n ds of the polygon through them: half the chord between its two neighbours, turned out."""
+    order = np.argsort(np.arctan2(y, x))
+    xs, ys = x[order], y[order]
+    return order, 0.5 * (np.roll(ys, -1) - np.roll(ys, 1)), -0.5 * (np.roll(xs, -1) - np.roll(xs, 1))
+
+
+def wall_coordinates(body, diameter, point, normal, fx, fy):
+    """Distance d from the surface and offset s along it of fluid particles (fx, fy) seen from a
+    surface point, and which of them belong to that point's stretch of wall (d > 0; on the square
+    only the fluid over the same face, so that a face's fit never sees the flow past a corner)."""
+    half = 0.5 * diameter
+    if body == "circle":
+        radius = np.hypot(fx, fy)
+        angle = np.arctan2(fx * normal[1] - fy * normal[0], fx * normal[0] + fy * normal[1])
+        d, s = radius - half, -half * angle
+        return d, s, d > 0
+    tangent = np.array([-normal[1], normal[0]])
+    d = (fx - point[0]) * normal[0] + (fy - point[1]) * normal[1]
+    along = fx * tangent[0] + fy * tangent[1]
+    return d, along - (point[0] * tangent[0] + point[1] * tangent[1]), (d > 0) & (np.abs(along) <= half)
+
+
+def wall_shear(body, diameter, pts, normal, fx, fy, fu, fv, radius, h, f):
+    """du/dn (both components) at each surface point from the fit u = g d + c d^2 + e d s."""
+    gradient = np.zeros((len(pts), 2))
+    for i, (q, n) in enumerate(zip(pts, normal)):
+        near = np.where(np.hypot(fx - q[0], fy - q[1]) < radius)[0]
+        d, s, own = wall_coordinates(body, diameter, q, n, fx[near], fy[near])
+        near, d, s = near[own], d[own], s[own]
+        weight = f(np.hypot(fx[near] - q[0], fy[near] - q[1]) / h)
+        basis = np.c_[d, d * d, d * s]
+        moment = basis.T @ (weight[:, None] * basis)
+        rhs = basis.T @ (weight[:, None] * np.c_[fu[near], fv[near]])
+        gradient[i] = np.linalg.solve(moment, rhs)[0]
+    return gradient
+
+
 def measures(run_dir, points=400):
     p_ = read_parameters(f"{run_dir}/parameters.nml")
     body = p_["geometry.body"]
@@ -95,6 +146,7 @@ def measures(run_dir, points=400):
     radius = support * h
     with h5py.File(f"{run_dir}/restart.h5", "r") as state:
         x, y, p = state["x"][:], state["y"][:], state["p"][:]
+        u, v = state["u"][:], state["v"][:]
         kind, wall = state["kind"][:], state["wall"][:]
     volume = dr * dr
     scale = 2.0 / (rho * u0 * u0 * diameter)
@@ -149,6 +201,17 @@ def measures(run_dir, points=400):
         surface_p[lo:lo + 100] = np.linalg.solve(moment, rhs[..., None])[:, 0, 0]
     out["cd_p_surface"] = -scale * np.sum(surface_p * normal[:, 0] * ds)
     out["surface_points"] = len(pts)
+
+    # The edge particles' own pressures on the polygon through them.
+    edge = np.where((kind == EDGE) & (wall == BODY))[0]
+    order, ndx, _ = edge_polygon_normals(x[edge], y[edge])
+    out["cd_p_edge"] = -scale * np.sum(p[edge][order] * ndx)
+
+    # Wall shear on the true surface: traction mu du/dn at a no-slip wall.
+    viscosity = rho * u0 * diameter / float(p_["physics.reynolds"])
+    shear = wall_shear(body, diameter, pts, normal, x[fluid], y[fluid], u[fluid], v[fluid], radius, h, f)
+    out["cd_v_surface"] = scale * viscosity * np.sum(shear[:, 0] * ds)
+    out["cd_surface"] = out["cd_p_edge"] + out["cd_v_surface"]
     return out
 
 
