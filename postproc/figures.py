@@ -58,9 +58,14 @@ def body_patch(shape, diameter):
 
 
 def main():
+    if len(sys.argv) == 2 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     run = sys.argv[1]
+    if not os.path.isfile(os.path.join(run, "parameters.nml")):
+        sys.exit(f"figures.py: {run}: no parameters.nml (RUN_DIR is a run's output folder)")
     out = os.path.join(run, "figures")
     os.makedirs(out, exist_ok=True)
     nml = os.path.join(run, "parameters.nml")

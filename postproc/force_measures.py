@@ -39,6 +39,7 @@ Reads RUN_DIR/restart.h5 (the run's last state) and RUN_DIR/parameters.nml; prin
   cd_surface             cd_p_edge + cd_v_surface: the drag with both parts on the true surface
 """
 import math
+import os
 import sys
 
 import numpy as np
@@ -215,10 +216,24 @@ def measures(run_dir, points=400):
     return out
 
 
+USAGE = "usage: postproc/force_measures.py RUN_DIR [--points N]"
+
+
 def main(argv):
+    if len(argv) == 2 and argv[1] in ("-h", "--help"):
+        print(USAGE)
+        return
     if len(argv) not in (2, 4) or (len(argv) == 4 and argv[2] != "--points"):
-        sys.exit("usage: postproc/force_measures.py RUN_DIR [--points N]")
-    points = int(argv[3]) if len(argv) == 4 else 400
+        sys.exit(USAGE)
+    try:
+        points = int(argv[3]) if len(argv) == 4 else 400
+    except ValueError:
+        sys.exit(f"force_measures.py: --points wants a whole number, not '{argv[3]}'\n{USAGE}")
+    if points < 8:
+        sys.exit(f"force_measures.py: --points {points}: at least 8 surface points\n{USAGE}")
+    for name in ("parameters.nml", "restart.h5"):
+        if not os.path.isfile(os.path.join(argv[1], name)):
+            sys.exit(f"force_measures.py: {argv[1]}: no {name} (RUN_DIR is a finished run's output folder)")
     for key, value in measures(argv[1], points).items():
         print(f"{key} = {value:.6g}" if isinstance(value, float) else f"{key} = {value}")
 

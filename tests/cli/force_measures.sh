@@ -80,5 +80,13 @@ done
   grep -q "^cd_per_unit_level = " "$work/cli.txt" || { echo "FAIL: the command line:"; cat "$work/cli.txt"; fail=1; }
 /usr/bin/python3 "$src/postproc/force_measures.py" "$work/none" >"$work/missing.txt" 2>&1 &&
   { echo "FAIL: a missing run folder exited 0"; fail=1; }
+grep -q "no parameters.nml" "$work/missing.txt" && ! grep -q Traceback "$work/missing.txt" ||
+  { echo "FAIL: a missing run folder gave no clear message:"; cat "$work/missing.txt"; fail=1; }
+/usr/bin/python3 "$src/postproc/force_measures.py" "$work/square" --points many >"$work/points.txt" 2>&1 &&
+  { echo "FAIL: --points many exited 0"; fail=1; }
+grep -q "whole number" "$work/points.txt" ||
+  { echo "FAIL: --points many gave no clear message:"; cat "$work/points.txt"; fail=1; }
+/usr/bin/python3 "$src/postproc/force_measures.py" --help | grep -q "^usage:" ||
+  { echo "FAIL: --help gave no usage"; fail=1; }
 [ $fail -eq 0 ] && echo ok
 exit $fail

@@ -39,4 +39,8 @@ grep -q "^| square, Re = 20, dr = D/10 | not run " "$work/table1.md" || fail "a 
 # Bad input to the tools: a clear message and a non-zero exit, nothing written.
 if "$bin/isph-forces" "$work/nowhere" >"$work/bad.out" 2>&1; then fail "isph-forces accepted a missing run"; fi
 grep -q 'isph-forces: error: ' "$work/bad.out" || fail "no error message for a missing run"
+if /usr/bin/python3 "$src/postproc/figures.py" "$work/nowhere" >"$work/bad_fig.out" 2>&1; then
+  fail "figures.py accepted a missing run"; fi
+grep -q 'no parameters.nml' "$work/bad_fig.out" || fail "figures.py: no clear message for a missing run"
+[ ! -e "$work/nowhere" ] || fail "figures.py wrote into a missing run folder"
 echo "post-processing pipeline OK (Cd = $cd)"
