@@ -89,10 +89,11 @@ int main(int argc, char** argv) {
           << name << "_peak_to_peak = " << s.peak_to_peak;
     }
     const WindowStats cl = window_stats(t, forces.at("cl"), transient, t_end);
-    out << "\nlift_oscillates = " << (cl.rms > 0.01 ? "yes" : "no");
     try {
       const double duration = t_end - transient;
       const Spectrum lift = amplitude_spectrum(t, forces.at("cl"), transient, t_end, pad, 1.5 / duration);
+      out << "\nlift_oscillates = " << (oscillates(lift, cl.rms) ? "yes" : "no")
+          << "\ncl_peak_variance_share = " << peak_variance_share(lift, cl.rms);
       const Spectrum drag = amplitude_spectrum(t, forces.at("cd"), transient, t_end, pad, 1.5 / duration);
       // Uncertainty: the spread of the peak between the two halves of the window.
       const double middle = 0.5 * (transient + t_end);
@@ -113,7 +114,7 @@ int main(int argc, char** argv) {
             << ',' << (k < drag.amplitude.size() ? drag.amplitude[k] : 0.0) << '\n';
       isph::write_text_atomically(dir + "/spectrum.csv", csv.str());
     } catch (const std::runtime_error& e) {
-      out << "\nst = nan\nspectrum = " << e.what();
+      out << "\nlift_oscillates = no\nst = nan\nspectrum = " << e.what();
     }
     out << "\n";
     if (window_length > 0)

@@ -76,6 +76,15 @@ Spectrum amplitude_spectrum(const std::vector<double>& t, const std::vector<doub
   return s;
 }
 
+double peak_variance_share(const Spectrum& s, double rms) {
+  return rms > 0 ? 0.5 * s.peak_amplitude * s.peak_amplitude / (rms * rms) : 0.0;
+}
+
+bool oscillates(const Spectrum& s, double rms, double min_rms, double min_share) {
+  return s.peak_amplitude / std::sqrt(2.0) > min_rms && s.peak_frequency * s.duration >= 3 &&
+         peak_variance_share(s, rms) >= min_share;
+}
+
 std::vector<ForceWindow> force_windows(const std::vector<double>& t, const std::vector<double>& cd,
                                        const std::vector<double>& cl, double t0, double t_end,
                                        double length, int pad) {

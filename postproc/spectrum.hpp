@@ -24,6 +24,17 @@ struct Spectrum {
 Spectrum amplitude_spectrum(const std::vector<double>& t, const std::vector<double>& y, double t0,
                             double t1, int pad = 8, double min_frequency = 0);
 
+/// Whether a record oscillates (vortex shedding in the lift): the spectral peak of `s` is a
+/// sinusoid whose rms (peak amplitude / sqrt 2) exceeds `min_rms`, that repeats at least three
+/// times in the window and carries at least `min_share` of the record's variance `rms`^2 (rms
+/// about the mean, window_stats). The share is what tells shedding from step-to-step noise: a
+/// steady Re = 20 run's lift has an rms of 0.02-0.12 spread over all frequencies (README,
+/// Table 1), so its largest bin holds a small fraction of it; a shedding lift's fundamental
+/// holds nearly all.
+bool oscillates(const Spectrum& s, double rms, double min_rms = 0.01, double min_share = 0.25);
+/// The share of the variance rms^2 that the spectral peak's sinusoid carries, (A^2 / 2) / rms^2.
+double peak_variance_share(const Spectrum& s, double rms);
+
 /// Force statistics over one window of a record: Cd and Cl mean / rms, the lift's peak
 /// frequency (1/time; NaN where the window holds fewer than 3 periods of it, or too few samples).
 struct ForceWindow {

@@ -59,7 +59,7 @@ def row_for(out_dir, case):
         row["cl_rms"] = number(forces.get("cl_rms"))
         row["lr"] = number(recirc.get("lr"))
         row["lr_sigma"] = number(recirc.get("lr_sigma"))
-        oscillates = forces.get("lift_oscillates") == "yes" and case.endswith("re100")
+        oscillates = forces.get("lift_oscillates") == "yes"
         row["st"] = number(forces.get("st")) if oscillates else float("nan")
         row["st_spread"] = number(forces.get("st_half_window_spread")) if oscillates else float("nan")
         row["window"] = f'{number(forces.get("window_start")):.1f}-{number(forces.get("window_end")):.1f}'

@@ -46,6 +46,39 @@ TEST(Spectrum, StrouhalNumberOfANoisySinusoidWithinHalfAPercent) {
   }
 }
 
+TEST(Spectrum, OscillationIsASinusoidThatCarriesTheLiftNotStepNoise) {
+  // A steady Re = 20 run's lift: noise of rms 0.12 (Table 1, square D/10), white or correlated
+  // over about 0.2 time units; a shedding lift: a sinusoid of amplitude 1 at St 0.2 on top.
+  std::mt19937 rng(11);
+  const std::vector<double> t = uneven_times(60.0, 0.01, rng);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double keep = std::exp(-0.01 / 0.2);  // AR(1) memory for a correlation time of 0.2
+  std::vector<double> white(t.size()), correlated(t.size()), shedding(t.size()), faint(t.size());
+  double memory = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    white[i] = 0.12 * unit(rng);
+    memory = keep * memory + std::sqrt(1 - keep * keep) * unit(rng);
+    correlated[i] = 0.12 * memory;
+    shedding[i] = std::sin(2 * M_PI * 0.2 * t[i]) + white[i];
+    faint[i] = 0.01 * std::sin(2 * M_PI * 0.2 * t[i]);  // rms 0.007: below the 0.01 floor
+  }
+  auto judged = [&](const std::vector<double>& y) {
+    const Spectrum s = amplitude_spectrum(t, y, 10.0, 60.0, 8, 1.5 / 50.0);
+    const double rms = window_stats(t, y, 10.0, 60.0).rms;
+    std::printf("lift rms %.4f: peak rms %.4f at %.3f, share of the variance %.3f\n", rms,
+                s.peak_amplitude / std::sqrt(2.0), s.peak_frequency,
+                peak_variance_share(s, rms));
+    return oscillates(s, rms);
+  };
+  EXPECT_FALSE(judged(white));
+  EXPECT_FALSE(judged(correlated));
+  EXPECT_TRUE(judged(shedding));
+  EXPECT_FALSE(judged(faint));
+  // The rule the spectrum replaced (lift rms above 0.01) calls both noise records shedding.
+  EXPECT_GT(window_stats(t, white, 10.0, 60.0).rms, 0.1);
+  EXPECT_GT(window_stats(t, correlated, 10.0, 60.0).rms, 0.05);
+}
+
 TEST(Spectrum, RefusesAWindowWithTooFewSamples) {
   const std::vector<double> t{0, 1, 2, 3}, y{0, 1, 0, 1};
   EXPECT_THROW(amplitude_spectrum(t, y, 0, 3), std::runtime_error);
