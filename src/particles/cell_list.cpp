@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace isph {
 
 double DomainBox::wrap_x(double x) const {
@@ -73,57 +75,109 @@ int CellList::neighbour_cells(int c, int out[9]) const {
   return count;
 }
 
+int CellList::neighbour_stretches(int c, int begin[9], int end[9]) const {
+  int cell[9];
+  const int m = neighbour_cells(c, cell);
+  int count = 0;
+  for (int k = 0; k < m; ++k) {
+    if (count > 0 && cell[k] == cell[k - 1] + 1 && cell[k] / nx_ == cell[k - 1] / nx_) {
+      end[count - 1] = cell_start_[cell[k] + 1];
+      continue;
+    }
+    begin[count] = cell_start_[cell[k]];
+    end[count++] = cell_start_[cell[k] + 1];
+  }
+  return count;
+}
+
+namespace {
+// The four per-pair arrays a build writes, grown in steps of 1/16 as rows are appended.
+struct PairArrays {
+  std::vector<std::int32_t>& index;
+  std::vector<double>&dx, &dy, &r2;
+  void make_room(std::size_t needed) {
+    if (needed <= index.size()) return;
+    const std::size_t size = needed + needed / 16;
+    index.resize(size);
+    dx.resize(size);
+    dy.resize(size);
+    r2.resize(size);
+  }
+  void resize(std::size_t size) {
+    resize_with_headroom(index, size);
+    resize_with_headroom(dx, size);
+    resize_with_headroom(dy, size);
+    resize_with_headroom(r2, size);
+  }
+};
+}  // namespace
+
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
                           const std::vector<double>& y, double radius, NeighbourList& list,
                           std::size_t rows) {
   const std::size_t n = std::min(rows, x.size());
   const double radius2 = radius * radius;
-  const auto& start = cells.cell_start();
   const auto& members = cells.cell_particles();
   std::vector<std::int32_t>& count = list.row_count;
   count.resize(n);
-  // Two passes (count, then fill) so every particle writes only its own row.
-  auto visit = [&](std::size_t a, auto&& on_pair) {
-    int around[9];
-    const int m = cells.neighbour_cells(cells.cell_of(x[a], y[a]), around);
-    for (int k = 0; k < m; ++k) {
-      for (int j = start[around[k]]; j < start[around[k] + 1]; ++j) {
-        const std::int32_t b = members[j];
-        if (static_cast<std::size_t>(b) == a) continue;
-        const double dx = box.wrap_dx(x[a] - x[b]);
-        const double dy = box.wrap_dy(y[a] - y[b]);
-        const double r2 = dx * dx + dy * dy;
-        if (r2 < radius2) on_pair(b, dx, dy, r2);
-      }
-    }
-  };
-#pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    std::int32_t c = 0;
-    visit(a, [&](std::int32_t, double, double, double) { ++c; });
-    count[a] = c;
-  }
   list.offset.resize(n + 1);
-  list.offset[0] = 0;
-  for (std::size_t a = 0; a < n; ++a) list.offset[a + 1] = list.offset[a] + count[a];
-  const std::size_t pairs = list.offset[n];
-  resize_with_headroom(list.index, pairs);
-  resize_with_headroom(list.dx, pairs);
-  resize_with_headroom(list.dy, pairs);
-  resize_with_headroom(list.r2, pairs);
-  resize_with_headroom(list.F, pairs);
-  std::fill(list.F.begin(), list.F.end(), 0.0);
-#pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    std::int64_t k = list.offset[a];
-    visit(a, [&](std::int32_t b, double dx, double dy, double r2) {
-      list.index[k] = b;
-      list.dx[k] = dx;
-      list.dy[k] = dy;
-      list.r2[k] = r2;
-      ++k;
-    });
+  // One pass over the candidates: each thread takes a contiguous block of rows in order and
+  // appends its pairs (the first thread's straight into the list, whose rows it starts), then
+  // the offsets are summed and the other threads copy their pairs in behind. Every row is
+  // written by one thread only, in the cell order of neighbour_cells, so the list is the same
+  // for any number of threads.
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
+#pragma omp single
+    list.thread_pairs.resize(threads);
+    NeighbourList::PairBuffer& buffer = list.thread_pairs[thread];
+    PairArrays out = thread == 0 ? PairArrays{list.index, list.dx, list.dy, list.r2}
+                                 : PairArrays{buffer.index, buffer.dx, buffer.dy, buffer.r2};
+    const std::size_t first = n * thread / threads, last = n * (thread + 1) / threads;
+    std::size_t k = 0;
+    for (std::size_t a = first; a < last; ++a) {
+      int begin[9], end[9];
+      const int m = cells.neighbour_stretches(cells.cell_of(x[a], y[a]), begin, end);
+      std::size_t candidates = 0;
+      for (int s = 0; s < m; ++s) candidates += end[s] - begin[s];
+      out.make_room(k + candidates);
+      const std::size_t row_start = k;
+      for (int s = 0; s < m; ++s) {
+        for (int j = begin[s]; j < end[s]; ++j) {
+          const std::int32_t b = members[j];
+          if (static_cast<std::size_t>(b) == a) continue;
+          const double dx = box.wrap_dx(x[a] - x[b]);
+          const double dy = box.wrap_dy(y[a] - y[b]);
+          const double r2 = dx * dx + dy * dy;
+          if (r2 < radius2) {
+            out.index[k] = b;
+            out.dx[k] = dx;
+            out.dy[k] = dy;
+            out.r2[k] = r2;
+            ++k;
+          }
+        }
+      }
+      count[a] = static_cast<std::int32_t>(k - row_start);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      list.offset[0] = 0;
+      for (std::size_t a = 0; a < n; ++a) list.offset[a + 1] = list.offset[a] + count[a];
+      PairArrays{list.index, list.dx, list.dy, list.r2}.resize(list.offset[n]);
+      resize_with_headroom(list.F, list.offset[n]);
+    }
+    if (thread > 0 && k > 0) {
+      const std::int64_t at = list.offset[first];
+      std::copy_n(buffer.index.begin(), k, list.index.begin() + at);
+      std::copy_n(buffer.dx.begin(), k, list.dx.begin() + at);
+      std::copy_n(buffer.dy.begin(), k, list.dy.begin() + at);
+      std::copy_n(buffer.r2.begin(), k, list.r2.begin() + at);
+    }
   }
+  std::fill(list.F.begin(), list.F.end(), 0.0);
 }
 
 }  // namespace isph

@@ -46,6 +46,10 @@ public:
   const std::vector<std::int32_t>& cell_particles() const { return cell_particles_; }
   /// The (up to 9) distinct cells around cell (cx, cy), periodic wrap applied.
   int neighbour_cells(int cell, int out[9]) const;
+  /// The same cells, in the same order, as stretches [begin, end) of `cell_particles`: cells
+  /// next to each other in a row of cells are next to each other there, so a row of three is
+  /// one stretch unless the periodic seam splits it.
+  int neighbour_stretches(int cell, int begin[9], int end[9]) const;
 
 private:
   DomainBox box_;
@@ -63,8 +67,19 @@ struct NeighbourList {
   std::vector<std::int32_t> index;
   std::vector<double> dx, dy, r2, F;
   std::vector<std::int32_t> row_count;  // scratch of the build, kept to avoid reallocation
+  /// Pairs found by the second and later OpenMP threads, before they are copied into place
+  /// (the first thread's rows come first and are written in place); kept between builds.
+  struct PairBuffer {
+    std::vector<std::int32_t> index;
+    std::vector<double> dx, dy, r2;
+  };
+  std::vector<PairBuffer> thread_pairs;
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
-  std::size_t held_bytes() const { return isph::held_bytes(offset, index, dx, dy, r2, F, row_count); }
+  std::size_t held_bytes() const {
+    std::size_t bytes = isph::held_bytes(offset, index, dx, dy, r2, F, row_count);
+    for (const PairBuffer& b : thread_pairs) bytes += isph::held_bytes(b.index, b.dx, b.dy, b.r2);
+    return bytes;
+  }
 };
 
 /// Finds all pairs closer than `radius` (excluding self) using a binned cell list, for the

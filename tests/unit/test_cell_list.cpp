@@ -1,5 +1,6 @@
 // Neighbour search against brute force, periodic wrap included, and the cell sort.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <random>
@@ -59,6 +60,45 @@ void compare_with_brute_force(bool periodic_y) {
 
 TEST(CellList, MatchesBruteForcePeriodicX) { compare_with_brute_force(false); }
 TEST(CellList, MatchesBruteForceDoublyPeriodic) { compare_with_brute_force(true); }
+
+TEST(CellList, SameListForAnyThreadCountAndForAPrefixOfRows) {
+  // The build splits the rows over OpenMP threads (the first writes in place, the others are
+  // copied in behind): 1, 2 and 3 threads, and a rebuild into a used list, give the same list;
+  // listing the first rows only gives those rows of the full list.
+  DomainBox box{0.0, 5.0, 0.0, 3.0, false};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(0.0, 5.0), uy(0.0, 3.0);
+  std::vector<double> x, y;
+  for (int i = 0; i < 2000; ++i) {
+    x.push_back(ux(rng));
+    y.push_back(uy(rng));
+  }
+  const double radius = 0.3;
+  CellList cells(box, radius);
+  cells.bin(x, y);
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  NeighbourList reference;
+  build_neighbour_list(cells, box, x, y, radius, reference);
+  ASSERT_GT(reference.index.size(), 20000u);
+  for (int threads : {2, 3, 1}) {
+    omp_set_num_threads(threads);
+    NeighbourList list;
+    build_neighbour_list(cells, box, x, y, radius, list);
+    build_neighbour_list(cells, box, x, y, radius, list);  // into a list of the right size
+    EXPECT_EQ(list.offset, reference.offset) << threads << " threads";
+    EXPECT_EQ(list.index, reference.index) << threads << " threads";
+    EXPECT_EQ(list.dx, reference.dx) << threads << " threads";
+    EXPECT_EQ(list.r2, reference.r2) << threads << " threads";
+    EXPECT_EQ(list.F.size(), list.index.size());
+    NeighbourList prefix;
+    build_neighbour_list(cells, box, x, y, radius, prefix, 777);
+    ASSERT_EQ(prefix.rows(), 777u);
+    EXPECT_TRUE(std::equal(prefix.index.begin(), prefix.index.end(), reference.index.begin()));
+    EXPECT_EQ(static_cast<std::int64_t>(prefix.index.size()), reference.offset[777]);
+  }
+  omp_set_num_threads(threads_before);
+}
 
 TEST(CellList, SortedOrderGroupsParticlesByCell) {
   DomainBox box{0.0, 4.0, 0.0, 4.0, false};
