@@ -60,6 +60,7 @@ add_library(isph_core STATIC
   src/io/output.cpp
   src/time/initial_field.cpp
   src/time/simulation.cpp
+  src/util/stop_request.cpp
 )
 target_include_directories(isph_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(isph_core isph_version)

@@ -28,16 +28,19 @@ def run_wall(summary):
 
 
 def run_status(run_dir):
-    """(ended, text): whether the run in run_dir reached its end (not stopped by a wall limit,
-    not killed), and what to report for it when it did not."""
+    """(ended, text): whether the run in run_dir reached its end (not stopped by a wall limit
+    or a stop signal, not killed), and what to report for it when it did not."""
     status_file = os.path.join(run_dir, "status.txt")
     status = open(status_file).read().strip() if os.path.exists(status_file) else ""
-    if status.startswith("completed") and "reached wall_limit" not in status:
+    wall_limited = status.startswith("completed: reached wall_limit")
+    signalled = status.startswith("completed: stopped by ")  # src/util/stop_request.hpp
+    if status.startswith("completed") and not (wall_limited or signalled):
         return True, status
     restart = os.path.exists(os.path.join(run_dir, "restart.h5"))
-    if "reached wall_limit" in status:
+    if wall_limited or signalled:
         summary = key_values(os.path.join(run_dir, "summary.txt"))
-        return False, (f"stopped at the wall limit at t = {float(summary['t']):.1f} after "
+        how = "at the wall limit" if wall_limited else status.split("completed: ", 1)[1]
+        return False, (f"stopped {how} at t = {float(summary['t']):.1f} after "
                        f"{run_wall(summary) / 60:.0f} min (the same command continues it)")
     if not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
         return False, ("stopped before its end (killed: forces.csv.part only, no statistics" +

@@ -1,6 +1,8 @@
 // isph: reads a namelist case file (plus `group.key=value` overrides), builds the channel and
 // integrates the ISPH scheme. Exit status: 0 done, 2 invalid input (nothing written),
-// 3 blow-up or failed pressure solve (last good state kept), 1 other errors.
+// 3 blow-up or failed pressure solve (last good state kept), 1 other errors. SIGINT, SIGTERM or
+// SIGUSR1 (the one mpirun forwards without killing) stops a run after its current step, with
+// its restart file, exit status 0 and `end = stop_signal` in summary.txt.
 #include <omp.h>
 
 #include <cstring>
@@ -12,6 +14,7 @@
 #include "input/parameters.hpp"
 #include "pressure/ppe_solver.hpp"
 #include "time/simulation.hpp"
+#include "util/stop_request.hpp"
 #include "version.hpp"
 
 namespace {
@@ -58,6 +61,9 @@ int main(int argc, char** argv) {
       std::cout << "isph " << isph::code_version << ", " << ranks << " MPI rank(s) x "
                 << omp_get_max_threads() << " OpenMP thread(s), case " << args[0] << std::endl;
     isph::Simulation simulation(params, MPI_COMM_WORLD);
+    // From here a signal ends the run cleanly after the step in progress (restart written);
+    // during set-up there is nothing to keep, so it kills the run as usual.
+    isph::install_stop_handlers();
     return simulation.run();
   } catch (const isph::InputError& e) {
     // A file the input names does not fit the case (every rank reads it and throws alike).

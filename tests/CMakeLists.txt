@@ -39,6 +39,7 @@ add_test(NAME cli.force_measures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/fo
 # Starting from a coarser run's state; ending at a wall-clock limit; continuing in place.
 add_test(NAME cli.initial_field COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/initial_field.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 add_test(NAME cli.wall_limit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wall_limit.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
+add_test(NAME cli.stop_signal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stop_signal.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 add_test(NAME cli.continue_in_place COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continue_in_place.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 # The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
 add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)

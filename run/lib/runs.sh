@@ -41,13 +41,19 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
   esac
 }
 
-run_ended() {  # the run in folder $1 has reached its end (not stopped by a wall limit, not killed)
-  grep -q "^completed" "$1/status.txt" 2>/dev/null && ! grep -q "reached wall_limit" "$1/status.txt"
+leg_stopped() {  # the run in folder $1 stopped cleanly before its end: a wall limit or a stop
+  # signal (src/util/stop_request.hpp) ended the leg; its restart.h5 continues it
+  grep -Eq "^completed: (reached wall_limit|stopped by )" "$1/status.txt" 2>/dev/null
+}
+
+run_ended() {  # the run in folder $1 has reached its end (not a stopped leg, not killed)
+  grep -q "^completed" "$1/status.txt" 2>/dev/null && ! leg_stopped "$1"
 }
 
 # run_case LABEL DIR CASE_FILE KEYS [META]: reuses the run in DIR if it ended with the same
 # settings (ranks, case file, keys; recorded in DIR/settings.txt); continues it in DIR from its
-# restart.h5 if it stopped at a wall limit or was killed after a restart; else runs it afresh.
+# restart.h5 if it stopped at a wall limit or a stop signal, or was killed after a restart;
+# else runs it afresh.
 # META, if given, is written to DIR/label.txt before the run starts (what the caller's table
 # needs to know of the run, there even if the run is killed).
 # The log is DIR.log (appended to by a continuation). Returns 0 even when the run fails: the
@@ -62,7 +68,7 @@ run_case() {
   local mode=fresh
   if [ $same -eq 1 ] && run_ended "$dir"; then
     mode=reuse
-  elif [ $same -eq 1 ] && [ -f "$dir/restart.h5" ] && { [ -z "$status" ] || [[ $status == *"reached wall_limit"* ]]; }; then
+  elif [ $same -eq 1 ] && [ -f "$dir/restart.h5" ] && { [ -z "$status" ] || leg_stopped "$dir"; }; then
     mode=continue
   else
     # settings.txt is written before the run starts, so that a run killed after a restart

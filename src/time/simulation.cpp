@@ -17,6 +17,7 @@
 #include "sph/displaced_divergence.hpp"
 #include "sph/kernels.hpp"
 #include "util/parallel.hpp"
+#include "util/stop_request.hpp"
 
 namespace isph {
 
@@ -593,6 +594,13 @@ int Simulation::run() {
       reason = "reached wall_limit = " + format_seconds(params_.time.wall_limit);
       break;
     }
+    // A signal reaches the ranks at different steps (or one rank only); the reduction makes
+    // them all stop after this one.
+    if (const int signal_number = static_cast<int>(decomposition_.max(stop_signal()))) {
+      end = RunEnd::stop_signal;
+      reason = std::string("stopped by ") + signal_name(signal_number);
+      break;
+    }
   }
 
   {
@@ -620,6 +628,7 @@ int Simulation::run() {
           << (end == RunEnd::steady        ? "steady"
               : end == RunEnd::t_end       ? "t_end"
               : end == RunEnd::wall_limit  ? "wall_limit"
+              : end == RunEnd::stop_signal ? "stop_signal"
                                            : "max_steps")
           << "\nreason = " << reason << "\nt = " << time_ << "\nsteps = " << steps
           << "\nfluid = " << global_fluid_ << "\nedge = " << global_edge_

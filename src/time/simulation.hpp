@@ -48,7 +48,7 @@ struct StepReport {
 };
 
 /// How a run ended.
-enum class RunEnd { t_end, steady, max_steps, wall_limit, failed };
+enum class RunEnd { t_end, steady, max_steps, wall_limit, stop_signal, failed };
 
 class Simulation {
 public:
