@@ -39,7 +39,7 @@ def run_status(run_dir):
     restart = os.path.exists(os.path.join(run_dir, "restart.h5"))
     if wall_limited or signalled:
         summary = key_values(os.path.join(run_dir, "summary.txt"))
-        how = "at the wall limit" if wall_limited else status.split("completed: ", 1)[1]
+        how = "at the wall limit" if wall_limited else status.split("completed: stopped ", 1)[1]
         return False, (f"stopped {how} at t = {float(summary['t']):.1f} after "
                        f"{run_wall(summary) / 60:.0f} min (the same command continues it)")
     if not status and os.path.exists(os.path.join(run_dir, "forces.csv.part")):
