@@ -12,7 +12,7 @@ void install_stop_handlers();
 /// The signal that asked for a stop, 0 if none has.
 int stop_signal();
 
-/// "SIGINT", "SIGTERM", "SIGUSR1" or "signal N".
+/// "SIGINT", "SIGTERM", "SIGUSR1", or "a signal" for any other number.
 const char* signal_name(int signal_number);
 
 }  // namespace isph
