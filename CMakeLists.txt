@@ -59,7 +59,9 @@ add_library(isph_core STATIC
   src/diagnostics/field_sampler.cpp
   src/io/output.cpp
   src/time/initial_field.cpp
+  src/time/integrator.cpp
   src/time/simulation.cpp
+  src/io/run_summary.cpp
   src/util/stop_request.cpp
 )
 target_include_directories(isph_core PUBLIC src ${CMAKE_BINARY_DIR}/generated)

@@ -23,7 +23,16 @@ target_link_libraries(isph_tests PRIVATE isph_core isph_post GTest::gtest)
 target_include_directories(isph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(isph_tests PRIVATE ISPH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)
-gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+# One binary, three labels by test suite: `ctest -L unit` (operators, solver pieces, input),
+# `-L regression` (stored baselines, exact restarts), `-L validation` (analytic solutions).
+set(isph_regression_suites "Cylinder.*:Restart.*")
+set(isph_validation_suites "Poiseuille.*:PositionUpdate.*")
+gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${isph_regression_suites}:${isph_validation_suites}"
+                     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS unit)
+gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${isph_regression_suites}"
+                     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS regression)
+gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${isph_validation_suites}"
+                     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS validation)
 
 # The executable's handling of bad input: message, exit status 2, nothing written.
 add_test(NAME cli.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:isph>)
@@ -49,3 +58,12 @@ add_test(NAME cli.stress_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stre
 # the Strouhal number against resolution from one command (the chain on a short channel).
 add_test(NAME cli.shedding_ladder_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shedding_ladder_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.error_vs_time_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/error_vs_time_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+
+# Labels of the command-line tests: `ctest -L cli`; the one-command study chains `-L study`.
+set_tests_properties(cli.bad_input cli.input_cases cli.blow_up cli.postproc_pipeline
+                     cli.force_measures cli.initial_field cli.wall_limit cli.stop_signal
+                     cli.continue_in_place cli.mpi_ranks cli.stress_quick PROPERTIES LABELS cli)
+set_tests_properties(cli.shedding_ladder_quick cli.error_vs_time_quick PROPERTIES LABELS "cli;study")
+# The namelist reference in doc/ is the key table's own (run/namelist_doc).
+add_test(NAME cli.namelist_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/namelist_doc.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.namelist_doc PROPERTIES LABELS cli)

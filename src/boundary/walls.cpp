@@ -78,17 +78,21 @@ public:
 
 }  // namespace
 
-std::unique_ptr<WallPressureRule> make_wall_pressure_rule(const std::string& name) {
-  if (name == "copy_normal") return std::make_unique<CopyAlongNormal>();
-  if (name == "body_force") return std::make_unique<BodyForceBalance>();
-  if (name == "extrapolated") return std::make_unique<ExtrapolatedPressure>();
-  throw std::invalid_argument("unknown wall pressure rule '" + name + "'");
+std::unique_ptr<WallPressureRule> make_wall_pressure_rule(WallPressure rule) {
+  switch (rule) {
+    case WallPressure::body_force: return std::make_unique<BodyForceBalance>();
+    case WallPressure::extrapolated: return std::make_unique<ExtrapolatedPressure>();
+    case WallPressure::copy_normal: break;
+  }
+  return std::make_unique<CopyAlongNormal>();
 }
 
-std::unique_ptr<WallVelocityRule> make_wall_velocity_rule(const std::string& name) {
-  if (name == "zero") return std::make_unique<ZeroWallVelocity>();
-  if (name == "extrapolated") return std::make_unique<MirroredWallVelocity>();
-  throw std::invalid_argument("unknown wall velocity rule '" + name + "'");
+std::unique_ptr<WallVelocityRule> make_wall_velocity_rule(WallVelocity rule) {
+  switch (rule) {
+    case WallVelocity::extrapolated: return std::make_unique<MirroredWallVelocity>();
+    case WallVelocity::zero: break;
+  }
+  return std::make_unique<ZeroWallVelocity>();
 }
 
 }  // namespace isph

@@ -14,13 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "input/options.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
 
 namespace isph {
 
 /// For every owned wall particle w (rows of the neighbour list), its fluid neighbours f with
-/// the kernel value W_wf and r_wf = r_w - r_f: the Shepard interpolation stencil of Adami et
+/// the weight V_f W_wf (kernel at h_wf) and r_wf = r_w - r_f: the Shepard interpolation stencil of Adami et
 /// al. (2012) Eqs. 22 and 27; with the depth d_w of w behind its wall's surface and the
 /// W-weighted mean distance of those fluid particles in front of it.
 struct WallStencil {
@@ -35,7 +36,7 @@ struct WallStencil {
   std::size_t rows() const { return wall.size(); }
 };
 
-/// Builds the stencil from the neighbour list; `W(r)` is the kernel, `distance(wall, x, y)` the
+/// Builds the stencil from the neighbour list; `W(r, h)` is the kernel, `distance(wall, x, y)` the
 /// signed distance of a point from the surface of `wall`, positive on the fluid side.
 template <class KernelValue, class Distance>
 void build_wall_stencil(const NeighbourList& list, const ParticleStore& s, KernelValue&& W,
@@ -56,7 +57,7 @@ void build_wall_stencil(const NeighbourList& list, const ParticleStore& s, Kerne
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
       const std::int32_t b = list.index[k];
       if (s.kind[b] != Kind::fluid) continue;
-      const double w = W(std::sqrt(list.r2[k]));
+      const double w = s.volume[b] * W(std::sqrt(list.r2[k]), pair_smoothing_length(s.h[a], s.h[b]));
       distance_sum += w * std::max(distance(s.wall[a], s.x[b], s.y[b]), 0.0);
       st.fluid.push_back(b);
       st.weight.push_back(w);
@@ -104,7 +105,7 @@ public:
 /// 'extrapolated': Adami et al. (2012) Eq. 27 with the wall at rest,
 ///   p_w = [sum_f p_f W_wf + rho F_e . sum_f r_wf W_wf] / sum_f W_wf,
 ///   for edge and dummy particles alike, solved with the PPE (pressure/ppe_solver.hpp).
-std::unique_ptr<WallPressureRule> make_wall_pressure_rule(const std::string& name);
+std::unique_ptr<WallPressureRule> make_wall_pressure_rule(WallPressure rule);
 
 class WallVelocityRule {
 public:
@@ -127,6 +128,6 @@ public:
 ///   continued exactly: our edge particles sit on the surface (d_w = 0, u_w = 0), where Adami's
 ///   plain mirror, made for walls half a spacing in front of the first wall layer, would put a
 ///   spurious slip velocity of the opposite sign and over-estimate the wall shear.
-std::unique_ptr<WallVelocityRule> make_wall_velocity_rule(const std::string& name);
+std::unique_ptr<WallVelocityRule> make_wall_velocity_rule(WallVelocity rule);
 
 }  // namespace isph

@@ -24,16 +24,14 @@ SamplingGrid make_sampling_grid(double spacing, double x_lo, double x_hi, double
 }
 
 FieldSampler::FieldSampler(const SamplingParams& params, const DomainBox& box, SamplingGrid grid,
-                           const std::string& kernel, double h, double volume)
+                           KernelType kernel)
     : interval_(params.interval),
       t_start_(params.t_start),
       window_(params.average_window),
-      interpolation_(interpolation_from_name(params.interpolation)),
+      interpolation_(params.interpolation),
       box_(box),
       grid_(std::move(grid)),
-      kernel_(kernel),
-      h_(h),
-      volume_(volume) {}
+      kernel_(kernel) {}
 
 bool FieldSampler::due(double t) const {
   if (!enabled() || t < t_start_ - 1e-9 * interval_) return false;
@@ -54,7 +52,7 @@ AveragedFields FieldSampler::interpolate(const ParticleStore& s) const {
     X[k] = grid_.x[k % nx];
     Y[k] = grid_.y[k / nx];
   }
-  const PointValues values = interpolate_fluid(s, box_, kernel_, h_, volume_, interpolation_, X, Y);
+  const PointValues values = interpolate_fluid(s, box_, kernel_, interpolation_, X, Y);
   for (std::size_t k = 0; k < nodes; ++k) {
     if (!values.valid[k]) continue;
     f.u[k] = values.u[k];

@@ -44,9 +44,9 @@ struct AveragedFields {
 
 class FieldSampler {
 public:
-  /// `kernel` and `h` as the scheme's; `volume` = dr^2.
+  /// `kernel` as the scheme's; each particle interpolates with its own h and volume.
   FieldSampler(const SamplingParams& params, const DomainBox& box, SamplingGrid grid,
-               const std::string& kernel, double h, double volume);
+               KernelType kernel);
 
   bool enabled() const { return interval_ > 0; }
   /// Whether a sample is due at time t (t_start + k interval reached since the last one).
@@ -69,8 +69,7 @@ private:
   Interpolation interpolation_;
   DomainBox box_;
   SamplingGrid grid_;
-  std::string kernel_;
-  double h_, volume_;
+  KernelType kernel_;
   std::vector<SampleBlock> blocks_;
 };
 

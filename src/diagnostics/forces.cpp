@@ -3,10 +3,9 @@
 namespace isph {
 
 WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wall,
-                     const ViscousTerm& viscous, const ForceScales& c, double level,
+                     const ViscousTerm& viscous, double density, double level,
                      const std::vector<double>& u, const std::vector<double>& v) {
   WallForce f;
-  const double pair_scale = c.mass * c.volume / c.density;
   // Few particles belong to walls: a serial loop in particle order is cheap and deterministic.
   for (std::size_t b = 0; b < list.rows(); ++b) {
     if (s.wall[b] != wall) continue;
@@ -14,13 +13,15 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
       const std::int32_t a = list.index[k];
       if (s.kind[a] != Kind::fluid) continue;
       const double r_ab_x = -list.dx[k], r_ab_y = -list.dy[k];  // list holds r_b - r_a here
+      const double pair_scale = s.mass[a] * s.volume[b] / density;
       const double w = pair_scale * (s.p[a] + s.p[b] - 2 * level) * list.F[k];
       f.pressure_x += w * r_ab_x;
       f.pressure_y += w * r_ab_y;
       double ax = 0, ay = 0;
-      viscous.pair(u[a] - u[b], v[a] - v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], ax, ay);
-      f.viscous_x -= c.mass * ax;
-      f.viscous_y -= c.mass * ay;
+      viscous.pair(u[a] - u[b], v[a] - v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], s.volume[b],
+                   pair_smoothing_length(s.h[a], s.h[b]), ax, ay);
+      f.viscous_x -= s.mass[a] * ax;
+      f.viscous_y -= s.mass[a] * ay;
     }
   }
   return f;

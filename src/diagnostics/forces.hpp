@@ -17,10 +17,6 @@ struct WallForce {
   double y() const { return pressure_y + viscous_y; }
 };
 
-struct ForceScales {
-  double mass, volume, density;
-};
-
 /// Force of the fluid on every particle of `wall` with a row in `list` (a rank's owned ones),
 /// the pressure measured from `pressure_level`.
 /// The symmetric gradient (Eq. 10) pairs p_a + p_b, and sum over fluid-wall pairs of
@@ -28,8 +24,9 @@ struct ForceScales {
 /// so a constant added to p would leak into F; measuring p from a level that moves with it
 /// (mean_edge_pressure of the same wall) makes F independent of the free pressure level.
 /// `u`, `v`: the velocities the viscous term used (wall entries per scheme.wall_velocity).
+/// Each pair uses the fluid particle's mass m_a, the wall particle's volume V_b and h_ab.
 WallForce wall_force(const NeighbourList& list, const ParticleStore& particles, Wall wall,
-                     const ViscousTerm& viscous, const ForceScales& scales, double pressure_level,
+                     const ViscousTerm& viscous, double density, double pressure_level,
                      const std::vector<double>& u, const std::vector<double>& v);
 
 /// Sum and number of the pressures of the edge particles of `wall` among the first `count`

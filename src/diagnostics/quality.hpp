@@ -1,6 +1,6 @@
 // Particle-distribution quality and divergence error, the stability diagnostics of a long run
 // (issue 5's stress suite): logged every output.quality_interval steps to quality.csv.
-//   kernel sum  C_a = V (W(0) + sum_b W_ab) over fluid particles (1 on a perfect lattice; its
+//   kernel sum  C_a = V_a W_aa + sum_b V_b W_ab over fluid particles (1 on a perfect lattice; its
 //               spread grows as the distribution clusters or opens up; walls count, since the
 //               dummy layers complete the support),
 //   spacing     the smallest distance of a fluid particle to any neighbour, over dr,
@@ -24,21 +24,20 @@ struct QualityTotals {
   double divergence2 = 0, divergence_max = 0;  // [1/time^2], [1/time]
 };
 
-/// Totals over the fluid rows of `list`. `w_self` = W(0); `kernel_w(r)` = W(r).
+/// Totals over the fluid rows of `list`; `kernel_w(r, h)` = W(r, h), taken at h_ab.
 template <class KernelW>
 QualityTotals measure_quality(const NeighbourList& list, const ParticleStore& s,
-                              const std::vector<double>& divergence, double volume, double w_self,
-                              KernelW&& kernel_w) {
+                              const std::vector<double>& divergence, KernelW&& kernel_w) {
   QualityTotals q;
   const std::size_t n = list.rows();
   for (std::size_t a = 0; a < n; ++a) {
     if (s.kind[a] != Kind::fluid) continue;
-    double c = w_self;
+    double c = s.volume[a] * kernel_w(0.0, s.h[a]);
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      c += kernel_w(std::sqrt(list.r2[k]));
+      const std::int32_t b = list.index[k];
+      c += s.volume[b] * kernel_w(std::sqrt(list.r2[k]), pair_smoothing_length(s.h[a], s.h[b]));
       if (list.r2[k] < q.min_spacing2) q.min_spacing2 = list.r2[k];
     }
-    c *= volume;
     q.fluid += 1;
     q.kernel_sum += c;
     q.kernel_sum2 += c * c;

@@ -1,9 +1,9 @@
 // Constant flow rate (paper section 3.1): the body force F_e is set every step so that the
 // bulk velocity U_b = Q/H stays at U0. Q/H is measured as the volume integral of u over the
-// channel divided by its area H L: sum_fluid u_a V / (H L). Walls and the body carry u = 0, so
+// channel divided by its area H L: sum_fluid u_a V_a / (H L). Walls and the body carry u = 0, so
 // this is exactly the cross-section flow rate averaged along x (incompressibility makes Q
 // independent of x), and it is not the plain particle mean, which is larger by
-// H L / (N_fluid V).
+// H L / sum_fluid V_a.
 #pragma once
 #include <cmath>
 #include <vector>
@@ -12,13 +12,15 @@
 
 namespace isph {
 
-/// This rank's part of U_b = sum_fluid u_a V / (H L): the first `count` particles.
-double bulk_velocity(const ParticleStore& particles, const std::vector<double>& u, double volume,
+/// This rank's part of U_b = sum_fluid u_a V_a / (H L): the first `count` particles.
+double bulk_velocity(const ParticleStore& particles, const std::vector<double>& u,
                      double channel_area, std::size_t count);
+/// This rank's part of the fluid volume sum_fluid V_a: the first `count` particles.
+double fluid_volume(const ParticleStore& particles, std::size_t count);
 
 class FlowRateControl {
 public:
-  /// `fluid_fraction` = N_fluid V / (H L): how much a uniform acceleration moves U_b.
+  /// `fluid_fraction` = sum_fluid V_a / (H L): how much a uniform acceleration moves U_b.
   FlowRateControl(double target_bulk_velocity, double fluid_fraction)
       : target_(target_bulk_velocity), fluid_fraction_(fluid_fraction) {}
   /// F_e that brings U_b from `bulk_before_forcing` to the target at time t + dt.

@@ -117,11 +117,13 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Body> make_body(const std::string& shape, double diameter) {
-  if (shape == "circle") return std::make_unique<Circle>(diameter);
-  if (shape == "square") return std::make_unique<Square>(diameter);
-  if (shape == "none") return nullptr;
-  throw std::invalid_argument("unknown body '" + shape + "'");
+std::unique_ptr<Body> make_body(BodyShape shape, double diameter) {
+  switch (shape) {
+    case BodyShape::circle: return std::make_unique<Circle>(diameter);
+    case BodyShape::square: return std::make_unique<Square>(diameter);
+    case BodyShape::none: break;
+  }
+  return nullptr;
 }
 
 }  // namespace isph

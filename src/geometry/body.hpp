@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "input/options.hpp"
+
 namespace isph {
 
 struct WallPoint {
@@ -31,6 +33,6 @@ public:
 };
 
 /// 'circle' or 'square' of size `diameter`; 'none' gives nullptr (an empty channel).
-std::unique_ptr<Body> make_body(const std::string& shape, double diameter);
+std::unique_ptr<Body> make_body(BodyShape shape, double diameter);
 
 }  // namespace isph

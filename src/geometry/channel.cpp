@@ -116,10 +116,15 @@ Channel build_channel(const Parameters& prm) {
         }
       }
       s.push_back(d.x, d.y, Kind::dummy, Wall::body, owner, foot.nx, foot.ny);
-      if (prm.scheme.dummy_pressure_point == "foot_point")
+      if (prm.scheme.dummy_pressure_point == DummyPressurePoint::foot_point)
         set_foot_point_partner(s, first_edge, end_edge, foot, s.size() - 1, dr);
     }
   }
+  // Uniform resolution: every particle carries the lattice's h, volume and mass.
+  const double h = prm.smoothing_length(), volume = dr * dr, mass = prm.physics.density * volume;
+  std::fill(s.h.begin(), s.h.end(), h);
+  std::fill(s.volume.begin(), s.volume.end(), volume);
+  std::fill(s.mass.begin(), s.mass.end(), mass);
   s.refresh_owner_indices();
   return ch;
 }
@@ -133,10 +138,10 @@ void print_particle_counts(std::ostream& out, const Parameters& p, std::size_t f
   const bool l28 = std::fabs(g.downstream_length - 28) < 1e-9;
   const bool l98 = std::fabs(g.downstream_length - 98) < 1e-9;
   const char* paper = nullptr;
-  if (g.body == "square" && dr01 && l28) paper = "15,608 / 682 / 2,648";
-  if (g.body == "circle" && dr01 && l28) paper = "15,632 / 662 / 2,648";
-  if (g.body == "square" && dr01 && l98) paper = "49,908 / 2,082 / 8,248";
-  if (g.body == "circle" && dr005 && l28) paper = "63,078 / 1,332 / 5,328";
+  if (g.body == BodyShape::square && dr01 && l28) paper = "15,608 / 682 / 2,648";
+  if (g.body == BodyShape::circle && dr01 && l28) paper = "15,632 / 662 / 2,648";
+  if (g.body == BodyShape::square && dr01 && l98) paper = "49,908 / 2,082 / 8,248";
+  if (g.body == BodyShape::circle && dr005 && l28) paper = "63,078 / 1,332 / 5,328";
   if (paper) out << " (paper, fluid / edge / dummy: " << paper << ")";
   out << "\n";
 }

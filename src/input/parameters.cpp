@@ -120,26 +120,35 @@ KeySpec logical_key(std::string group, std::string key, Section Parameters::*sec
   return spec;
 }
 
+// A free text value (a path): taken as written.
 template <class Section>
 KeySpec string_key(std::string group, std::string key, Section Parameters::*section,
-                   std::string Section::*field, std::string def, std::vector<std::string> choices,
-                   std::string doc) {
-  KeySpec spec{group, key, "string", "'" + def + "'", "", doc, -inf, inf, false, choices, {}, {}};
+                   std::string Section::*field, std::string def, std::string doc) {
+  KeySpec spec{group, key, "string", "'" + def + "'", "", doc, -inf, inf, false, {}, {}, {}};
+  spec.assign = [=](Parameters& p, const NamelistEntry& e) { (p.*section).*field = e.value; };
+  spec.print = [=](const Parameters& p) { return "'" + (p.*section).*field + "'"; };
+  return spec;
+}
+
+// A choice option: the text must name one of the enum's values (input/options.hpp); the
+// structure holds the enum.
+template <class Section, class E>
+KeySpec enum_key(std::string group, std::string key, Section Parameters::*section,
+                 E Section::*field, E def, std::string doc) {
+  std::vector<std::string> choices;
+  for (const auto& [name, value] : OptionNames<E>::list) choices.emplace_back(name);
+  KeySpec spec{group, key, "string", "'" + option_name(def) + "'", "", doc, -inf, inf, false,
+               choices, {}, {}};
   spec.assign = [=](Parameters& p, const NamelistEntry& e) {
     std::string v = e.value;
-    if (!choices.empty()) {
-      for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      bool ok = false;
-      for (const auto& c : choices) ok = ok || c == v;
-      if (!ok) {
-        std::string list;
-        for (const auto& c : choices) list += (list.empty() ? "'" : ", '") + c + "'";
-        fail(e, "'" + e.value + "' is not one of " + list);
-      }
+    for (char& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!option_from_name(v, (p.*section).*field)) {
+      std::string list;
+      for (const auto& c : choices) list += (list.empty() ? "'" : ", '") + c + "'";
+      fail(e, "'" + e.value + "' is not one of " + list);
     }
-    (p.*section).*field = v;
   };
-  spec.print = [=](const Parameters& p) { return "'" + (p.*section).*field + "'"; };
+  spec.print = [=](const Parameters& p) { return "'" + option_name((p.*section).*field) + "'"; };
   return spec;
 }
 
@@ -147,8 +156,7 @@ KeySpec string_key(std::string group, std::string key, Section Parameters::*sect
 const std::vector<KeySpec>& key_table() {
   using P = Parameters;
   static const std::vector<KeySpec> table = {
-      string_key("geometry", "body", &P::geometry, &GeometryParams::body, "circle",
-                 {"circle", "square", "none"}, "bluff body centred at the origin"),
+      enum_key("geometry", "body", &P::geometry, &GeometryParams::body, BodyShape::circle, "bluff body centred at the origin"),
       real_key("geometry", "diameter", &P::geometry, &GeometryParams::diameter, 1.0, 0, inf, true,
                "length", "body diameter or square side D"),
       real_key("geometry", "channel_height", &P::geometry, &GeometryParams::channel_height, 5.0, 0,
@@ -173,52 +181,41 @@ const std::vector<KeySpec>& key_table() {
                true, "length/time", "U0 = Q/H held by the driving force"),
       real_key("physics", "density", &P::physics, &PhysicsParams::density, 1.0, 0, inf, true,
                "mass/length^2", "fluid density rho"),
-      string_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, "lee2007",
-                 {"lee2007", "modern"},
+      enum_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, SchemePreset::lee2007,
                  "'lee2007': the paper's projection scheme with the defaults below; 'modern': the "
                  "same projection with the preset of README \"The modern scheme\" for every "
                  "scheme key the input does not set itself"),
-      string_key("scheme", "kernel", &P::scheme, &SchemeParams::kernel, "quintic",
-                 {"quintic", "cubic", "wendland2"},
+      enum_key("scheme", "kernel", &P::scheme, &SchemeParams::kernel, KernelType::quintic,
                  "quintic spline (support 3h), cubic spline or Wendland C2 (support 2h)"),
       real_key("scheme", "h_over_dr", &P::scheme, &SchemeParams::h_over_dr, 1.3, 0.5, 3.0, false,
                "", "smoothing length h over dr; the support must fit in the wall layers"),
-      string_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, "monaghan",
-                 {"monaghan", "morris"}, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
-      string_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure,
-                 "copy_normal", {"copy_normal", "body_force", "extrapolated"},
+      enum_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, ViscousForm::monaghan, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
+      enum_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure, WallPressure::copy_normal,
                  "dummy pressure: the edge particle's ('copy_normal', the paper's literal rule, "
                  "dp/dn = 0), plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n), "
                  "or every wall particle's from the fluid around it with the body force, Adami et "
                  "al. (2012) Eq. 27 ('extrapolated', solved with the PPE)"),
-      string_key("scheme", "dummy_pressure_point", &P::scheme, &SchemeParams::dummy_pressure_point,
-                 "nearest_edge", {"nearest_edge", "foot_point"},
+      enum_key("scheme", "dummy_pressure_point", &P::scheme, &SchemeParams::dummy_pressure_point, DummyPressurePoint::nearest_edge,
                  "where on the wall a dummy takes the pressure the wall_pressure rule starts from: "
                  "its owner, the edge particle nearest the foot of its normal (the paper), or the "
                  "foot point itself, interpolated between the two edge particles around it "
                  "(differs on the circle only)"),
-      string_key("scheme", "wall_velocity", &P::scheme, &SchemeParams::wall_velocity, "zero",
-                 {"zero", "extrapolated"},
+      enum_key("scheme", "wall_velocity", &P::scheme, &SchemeParams::wall_velocity, WallVelocity::zero,
                  "wall velocity in the viscous term: zero (the paper) or the fluid velocity "
                  "mirrored through the wall, Adami et al. (2012) Eqs. 22-23"),
-      string_key("scheme", "gradient_correction", &P::scheme, &SchemeParams::gradient_correction,
-                 "none", {"none", "renormalised"},
+      enum_key("scheme", "gradient_correction", &P::scheme, &SchemeParams::gradient_correction, Correction::none,
                  "kernel gradient correction of the pressure gradient and the divergence: none "
                  "(the paper) or the renormalisation matrix (Bonet & Lok 1999)"),
-      string_key("scheme", "laplacian_correction", &P::scheme, &SchemeParams::laplacian_correction,
-                 "none", {"none", "renormalised"},
+      enum_key("scheme", "laplacian_correction", &P::scheme, &SchemeParams::laplacian_correction, Correction::none,
                  "PPE Laplacian (Eq. 13): as published, or with the renormalised kernel gradient"),
-      string_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient,
-                 "symmetric", {"symmetric", "difference"},
+      enum_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient, GradientForm::symmetric,
                  "pressure gradient: Eq. 10, sum V (p_a + p_b) grad W, or sum V (p_b - p_a) grad W"),
-      string_key("scheme", "pressure_level", &P::scheme, &SchemeParams::pressure_level,
-                 "minimum_zero", {"minimum_zero", "reference_zero"},
+      enum_key("scheme", "pressure_level", &P::scheme, &SchemeParams::pressure_level, PressureLevel::minimum_zero,
                  "free level of the periodic closed problem: lowest pressure 0 (keeps the "
                  "symmetric gradient, Eq. 10, repulsive) or 0 at a plate particle mid-channel"),
       real_key("scheme", "eta2_factor", &P::scheme, &SchemeParams::eta2_factor, 0.01, 0, 1, true,
                "", "eta^2 = eta2_factor h^2 in the viscous and Laplacian denominators"),
-      string_key("scheme", "shifting", &P::scheme, &SchemeParams::shifting, "none",
-                 {"none", "xu2009", "lind2012"},
+      enum_key("scheme", "shifting", &P::scheme, &SchemeParams::shifting, ShiftingLaw::none,
                  "particle shifting after the move: none (the paper), Xu, Stansby & Laurence "
                  "(2009) or the Fickian law of Lind et al. (2012)"),
       real_key("scheme", "shifting_coefficient", &P::scheme, &SchemeParams::shifting_coefficient,
@@ -226,12 +223,10 @@ const std::vector<KeySpec>& key_table() {
       real_key("scheme", "fickian_coefficient", &P::scheme, &SchemeParams::fickian_coefficient,
                6.0, 0, 100, false, "",
                "A in the Fickian shift D = A h |u| dt (Skillen et al. 2013 use 1-6)"),
-      string_key("scheme", "position_update", &P::scheme, &SchemeParams::position_update,
-                 "new_velocity", {"new_velocity", "mean_velocity"},
+      enum_key("scheme", "position_update", &P::scheme, &SchemeParams::position_update, PositionUpdate::new_velocity,
                  "particle move: r += dt u^{n+1} (Eq. 9, the paper) or r += dt (u^n + u^{n+1}) / 2 "
                  "(trapezoidal, as Xu et al. 2009 and Lind et al. 2012)"),
-      string_key("scheme", "divergence_positions", &P::scheme, &SchemeParams::divergence_positions,
-                 "start", {"start", "midpoint", "end"},
+      enum_key("scheme", "divergence_positions", &P::scheme, &SchemeParams::divergence_positions, DivergencePositions::start,
                  "positions the PPE source div u* (Eq. 11) is taken on: r^n (the paper), "
                  "r^n + dt u* / 2 or r^n + dt u*, where the step's velocity takes the particles"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
@@ -244,11 +239,10 @@ const std::vector<KeySpec>& key_table() {
                "C_nu: dt <= C_nu h^2 / nu"),
       real_key("time", "dt_max", &P::time, &TimeParams::dt_max, 1.0, 0, inf, true, "time",
                "upper bound on dt"),
-      string_key("time", "initial_velocity", &P::time, &TimeParams::initial_velocity, "poiseuille",
-                 {"poiseuille", "rest", "interpolated"},
+      enum_key("time", "initial_velocity", &P::time, &TimeParams::initial_velocity, InitialVelocity::poiseuille,
                  "fluid starts with the Poiseuille profile of U0, at rest, or 'interpolated' from "
                  "time.initial_velocity_file"),
-      string_key("time", "initial_velocity_file", &P::time, &TimeParams::initial_velocity_file, "", {},
+      string_key("time", "initial_velocity_file", &P::time, &TimeParams::initial_velocity_file, "",
                  "restart.h5 of a run of the same channel and body at any dr whose fluid velocity "
                  "and pressure start this run (initial_velocity = 'interpolated'; t starts at 0)"),
       real_key("time", "ramp_time", &P::time, &TimeParams::ramp_time, 0.0, 0, inf, false, "time",
@@ -292,7 +286,7 @@ const std::vector<KeySpec>& key_table() {
       real_key("ppe", "amg_rebuild_factor", &P::ppe, &PpeParams::amg_rebuild_factor, 2.0, 1, inf,
                true, "", "rebuild the AMG hierarchy early once a solve needs more than this many "
                "times the iterations of the solve right after the last rebuild"),
-      string_key("output", "directory", &P::output, &OutputParams::directory, "", {},
+      string_key("output", "directory", &P::output, &OutputParams::directory, "",
                  "output folder ('' = runs/<input file name without .nml>)"),
       integer_key("output", "force_interval", &P::output, &OutputParams::force_interval, 1, 1, 1e9,
                   "steps", "steps between rows of forces.csv"),
@@ -330,11 +324,10 @@ const std::vector<KeySpec>& key_table() {
                "length", "grid start along the channel (body centre at 0; clipped to the domain)"),
       real_key("sampling", "x_max", &P::sampling, &SamplingParams::x_max, 10.0, -inf, inf, false,
                "length", "grid end along the channel (clipped to the domain)"),
-      string_key("sampling", "interpolation", &P::sampling, &SamplingParams::interpolation, "mls",
-                 {"mls", "shepard"},
+      enum_key("sampling", "interpolation", &P::sampling, &SamplingParams::interpolation, Interpolation::mls,
                  "particle-to-grid interpolation: 'mls' (Shepard weights with a linear "
                  "correction, exact for linear fields) or 'shepard' (exact for constants)"),
-      string_key("restart", "file", &P::restart, &RestartParams::file, "", {},
+      string_key("restart", "file", &P::restart, &RestartParams::file, "",
                  "continue from this restart.h5 ('' = fresh start)"),
   };
   return table;
@@ -388,7 +381,7 @@ void check_consistency(const Parameters& p) {
     broken("geometry.downstream_length", "the periodic domain must span at least three kernel "
                                          "supports");
   if (g.channel_height < 4 * g.dr) broken("geometry.channel_height", "must be at least 4 dr");
-  if (g.body != "none") {
+  if (g.body != BodyShape::none) {
     if (g.diameter < 2 * g.dr) broken("geometry.diameter", "the body must be at least 2 dr wide");
     if (g.diameter + 4 * g.dr > g.channel_height)
       broken("geometry.diameter", "the body must leave at least 2 dr of fluid above and below it");
@@ -399,7 +392,7 @@ void check_consistency(const Parameters& p) {
   }
   if (p.sampling.interval > 0 && p.sampling.x_max <= p.sampling.x_min)
     broken("sampling.x_max", "must exceed sampling.x_min");
-  if (p.time.initial_velocity == "interpolated") {
+  if (p.time.initial_velocity == InitialVelocity::interpolated) {
     if (p.time.initial_velocity_file.empty())
       broken("time.initial_velocity", "'interpolated' needs time.initial_velocity_file");
     if (!std::filesystem::is_regular_file(p.time.initial_velocity_file))
@@ -460,7 +453,7 @@ Parameters resolve(const Namelist* file, const std::vector<std::string>& overrid
   }
   for (size_t i = 0; i < overrides.size(); ++i)
     apply(p, parse_override(overrides[i], static_cast<int>(i) + 1), origins);
-  if (p.scheme.scheme == "modern") apply_modern_preset(p, origins);
+  if (p.scheme.scheme == SchemePreset::modern) apply_modern_preset(p, origins);
   p.input_path = path;
   if (p.output.directory.empty()) {
     const std::string stem = path.empty() ? "default" : std::filesystem::path(path).stem().string();
@@ -479,7 +472,14 @@ void Parameters::reject(const std::string& key, const std::string& message) cons
   throw InputError(o.source, o.line, key, message);
 }
 
-double kernel_support_over_h(const std::string& kernel) { return kernel == "quintic" ? 3.0 : 2.0; }
+double kernel_support_over_h(KernelType kernel) {
+  switch (kernel) {
+    case KernelType::quintic: return 3.0;
+    case KernelType::cubic:
+    case KernelType::wendland2: return 2.0;
+  }
+  return 3.0;
+}
 
 Parameters load_parameters(const std::string& path, const std::vector<std::string>& overrides) {
   const Namelist nml = read_namelist_file(path);

@@ -6,10 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "input/options.hpp"
+
 namespace isph {
 
 struct GeometryParams {
-  std::string body;          // 'circle', 'square' or 'none'
+  BodyShape body;
   double diameter;           // D [length]
   double channel_height;     // H, plates at y = -H/2, +H/2 [length]
   double upstream_length;    // periodic x from -upstream_length ... [length]
@@ -27,23 +29,23 @@ struct PhysicsParams {
 };
 
 struct SchemeParams {
-  std::string scheme;         // 'lee2007' (the paper's) or 'modern' (a preset of the keys below)
-  std::string kernel;         // 'quintic', 'cubic', 'wendland2'
+  SchemePreset scheme;        // the paper's or 'modern' (a preset of the keys below)
+  KernelType kernel;
   double h_over_dr;           // smoothing length over dr
-  std::string viscous;        // 'monaghan' or 'morris'
-  std::string wall_pressure;  // 'copy_normal', 'body_force' or 'extrapolated'
-  std::string dummy_pressure_point;  // 'nearest_edge' (owner's pressure) or 'foot_point'
-  std::string wall_velocity;  // 'zero' or 'extrapolated' (viscous term's wall velocity)
-  std::string gradient_correction;   // 'none' or 'renormalised' (gradient and divergence)
-  std::string laplacian_correction;  // 'none' or 'renormalised' (PPE Laplacian)
-  std::string pressure_level; // 'minimum_zero' or 'reference_zero'
-  std::string pressure_gradient;  // 'symmetric' (Eq. 10) or 'difference'
+  ViscousForm viscous;
+  WallPressure wall_pressure;
+  DummyPressurePoint dummy_pressure_point;
+  WallVelocity wall_velocity;  // viscous term's wall velocity
+  Correction gradient_correction;   // gradient and divergence
+  Correction laplacian_correction;  // PPE Laplacian
+  PressureLevel pressure_level;
+  GradientForm pressure_gradient;
   double eta2_factor;         // eta^2 = eta2_factor h^2
-  std::string shifting;       // 'none' (paper) or 'xu2009'
+  ShiftingLaw shifting;
   double shifting_coefficient;  // C of Xu et al. (2009)
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
-  std::string position_update;  // 'new_velocity' (Eq. 9) or 'mean_velocity' (trapezoidal)
-  std::string divergence_positions;  // 'start' (r^n), 'midpoint' (r^n + dt u*/2), 'end' (r^n + dt u*)
+  PositionUpdate position_update;
+  DivergencePositions divergence_positions;
 };
 
 // Where a key's value came from, for messages about rules between keys.
@@ -58,7 +60,7 @@ struct TimeParams {
   double force_coeff;  // C_f in dt <= C_f sqrt(h / max|f|)
   double visc_coeff;   // C_nu in dt <= C_nu h^2 / nu
   double dt_max;
-  std::string initial_velocity;  // 'poiseuille', 'rest' or 'interpolated'
+  InitialVelocity initial_velocity;
   std::string initial_velocity_file;  // restart.h5 the 'interpolated' start reads
   double ramp_time;              // bulk velocity ramps from 0 to U0 over this time (rest start)
   int sort_interval;             // steps between cell sorts of the particle store
@@ -107,7 +109,7 @@ struct SamplingParams {
   double average_window;  // average over the last this many time units (0: since t_start)
   double spacing;         // grid spacing in D (0: dr)
   double x_min, x_max;    // grid extent along the channel, body centre at x = 0 [length]
-  std::string interpolation;  // 'mls' (linear-exact) or 'shepard'
+  Interpolation interpolation;
 };
 
 struct RestartParams {
@@ -158,7 +160,7 @@ void write_parameters(std::ostream& out, const Parameters& p);
 /// The key reference printed by `isph --help`.
 void print_key_reference(std::ostream& out);
 
-/// Support radius of the selected kernel in units of h.
-double kernel_support_over_h(const std::string& kernel);
+/// Support radius of the kernel in units of h.
+double kernel_support_over_h(KernelType kernel);
 
 }  // namespace isph

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <functional>
 #include <stdexcept>
+#include <type_traits>
 
 #include "io/atomic_file.hpp"
 
@@ -23,6 +24,10 @@ struct Handle {
 
 template <class T>
 hid_t memory_type();
+template <>
+hid_t memory_type<Kind>() { return H5T_NATIVE_INT8; }
+template <>
+hid_t memory_type<Wall>() { return H5T_NATIVE_INT8; }
 template <>
 hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
 template <>
@@ -100,19 +105,11 @@ T read_scalar(hid_t file, const std::string& name, const std::string& path) {
   return v[0];
 }
 
-void write_particles(hid_t file, const ParticleStore& s, bool full) {
-  write_array(file, "x", s.x);
-  write_array(file, "y", s.y);
-  write_array(file, "u", s.u);
-  write_array(file, "v", s.v);
-  write_array(file, "p", s.p);
-  write_array(file, "kind", reinterpret_cast<const std::int8_t*>(s.kind.data()), s.size());
-  write_array(file, "id", s.id);
-  if (!full) return;
-  write_array(file, "wall", reinterpret_cast<const std::int8_t*>(s.wall.data()), s.size());
-  write_array(file, "owner_id", s.owner_id);
-  write_array(file, "normal_x", s.normal_x);
-  write_array(file, "normal_y", s.normal_y);
+// The fields the declaration (particles/particle_fields.def) puts in a snapshot or a restart.
+void write_particles(hid_t file, const ParticleStore& s, bool restart) {
+  s.for_each_field([&](const FieldInfo& info, const auto& field) {
+    if (restart ? info.in_restart : info.in_snapshots) write_array(file, std::string(info.name), field);
+  });
 }
 
 void create_and_fill(const std::string& path, const std::function<void(hid_t)>& fill) {
@@ -135,14 +132,12 @@ void write_snapshot(const std::string& path, const ParticleStore& s, double time
 void write_restart(const std::string& path, const RestartState& st) {
   create_and_fill(path, [&](hid_t file) {
     write_particles(file, st.particles, true);
-    write_scalar(file, "time", st.time);
-    write_scalar(file, "step", st.step);
-    write_scalar(file, "body_force", st.body_force);
-    write_scalar(file, "max_acceleration", st.max_acceleration);
-    write_scalar(file, "next_snapshot_time", st.next_snapshot_time);
-    write_scalar(file, "snapshot_index", st.snapshot_index);
-    write_scalar(file, "next_restart_time", st.next_restart_time);
-    write_scalar(file, "wall_seconds", st.wall_seconds);
+#define ISPH_WRITE_STEP(type, name, units, meaning) write_scalar(file, #name, st.step_state.name);
+#define ISPH_WRITE_SCHEDULE(type, name, units, meaning) write_scalar(file, #name, st.schedule.name);
+    ISPH_STEP_SCALARS(ISPH_WRITE_STEP)
+    ISPH_SCHEDULE_SCALARS(ISPH_WRITE_SCHEDULE)
+#undef ISPH_WRITE_STEP
+#undef ISPH_WRITE_SCHEDULE
     std::vector<double> t, cd, cl, bulk, force;
     for (const auto& h : st.steady_history) {
       t.push_back(h.t); cd.push_back(h.cd); cl.push_back(h.cl);
@@ -238,46 +233,36 @@ RestartState read_restart(const std::string& path) {
   if (file.id < 0) throw std::runtime_error(path + ": not an HDF5 file");
   RestartState st;
   ParticleStore& s = st.particles;
-  s.x = read_array<double>(file.id, "x", path);
-  s.y = read_array<double>(file.id, "y", path);
-  s.u = read_array<double>(file.id, "u", path);
-  s.v = read_array<double>(file.id, "v", path);
-  s.p = read_array<double>(file.id, "p", path);
-  const auto kind = read_array<std::int8_t>(file.id, "kind", path);
-  const auto wall = read_array<std::int8_t>(file.id, "wall", path);
-  s.id = read_array<std::int64_t>(file.id, "id", path);
-  s.owner_id = read_array<std::int64_t>(file.id, "owner_id", path);
-  s.normal_x = read_array<double>(file.id, "normal_x", path);
-  s.normal_y = read_array<double>(file.id, "normal_y", path);
-  const std::size_t n = s.x.size();
-  for (std::size_t len : {s.y.size(), s.u.size(), s.v.size(), s.p.size(), kind.size(), wall.size(),
-                          s.id.size(), s.owner_id.size(), s.normal_x.size(), s.normal_y.size()})
-    if (len != n) throw std::runtime_error(path + ": particle arrays differ in length");
-  s.kind.resize(n);
-  s.wall.resize(n);
+  std::size_t n = 0;
+  bool first = true;
+  s.for_each_field([&](const FieldInfo& info, auto& field) {
+    using T = typename std::decay_t<decltype(field)>::value_type;
+    if (!info.in_restart) return;
+    const std::string name(info.name);
+    field = read_array<T>(file.id, name, path);
+    if (first) n = field.size();
+    first = false;
+    if (field.size() != n) throw std::runtime_error(path + ": particle arrays differ in length");
+  });
   for (std::size_t i = 0; i < n; ++i) {
-    if (kind[i] < 0 || kind[i] > 2 || wall[i] < 0 || wall[i] > 3)
+    const auto kind = static_cast<int>(s.kind[i]), wall = static_cast<int>(s.wall[i]);
+    if (kind < 0 || kind > 2 || wall < 0 || wall > 3)
       throw std::runtime_error(path + ": bad particle kind or wall");
-    s.kind[i] = static_cast<Kind>(kind[i]);
-    s.wall[i] = static_cast<Wall>(wall[i]);
   }
-  // The interpolation partners are geometry, not state: Simulation::restore takes them from
-  // the channel it builds, so a restart may switch scheme.dummy_pressure_point.
-  s.partner_id.assign(n, -1);
-  s.owner_weight.assign(n, 1.0);
-  s.owner.assign(n, -1);
-  s.partner.assign(n, -1);
+  // Fields outside the restart (the interpolation partners are geometry, not state:
+  // Simulation::restore takes them from the channel it builds, so a restart may switch
+  // scheme.dummy_pressure_point) start at their initial values.
+  s.for_each_field([&](const FieldInfo& info, auto& field) {
+    if (!info.in_restart) field.clear();
+  });
+  s.resize(n);
   s.refresh_owner_indices();
-  st.time = read_scalar<double>(file.id, "time", path);
-  st.step = read_scalar<std::int64_t>(file.id, "step", path);
-  st.body_force = read_scalar<double>(file.id, "body_force", path);
-  st.max_acceleration = read_scalar<double>(file.id, "max_acceleration", path);
-  st.next_snapshot_time = read_scalar<double>(file.id, "next_snapshot_time", path);
-  st.snapshot_index = read_scalar<std::int64_t>(file.id, "snapshot_index", path);
-  st.next_restart_time = read_scalar<double>(file.id, "next_restart_time", path);
-  // Restart files written before the run's wall time was carried: the legs before count 0 s.
-  if (H5Lexists(file.id, "wall_seconds", H5P_DEFAULT) > 0)
-    st.wall_seconds = read_scalar<double>(file.id, "wall_seconds", path);
+#define ISPH_READ_STEP(type, name, units, meaning) st.step_state.name = read_scalar<type>(file.id, #name, path);
+#define ISPH_READ_SCHEDULE(type, name, units, meaning) st.schedule.name = read_scalar<type>(file.id, #name, path);
+  ISPH_STEP_SCALARS(ISPH_READ_STEP)
+  ISPH_SCHEDULE_SCALARS(ISPH_READ_SCHEDULE)
+#undef ISPH_READ_STEP
+#undef ISPH_READ_SCHEDULE
   const auto t = read_array<double>(file.id, "steady_t", path);
   const auto cd = read_array<double>(file.id, "steady_cd", path);
   const auto cl = read_array<double>(file.id, "steady_cl", path);

@@ -12,17 +12,35 @@
 
 namespace isph {
 
+// The scalars a run carries from step to step, declared once each (type, name, units,
+// meaning); the restart file (io/hdf5_io.cpp) and the owners' state follow these lists.
+// The integrator's (time/integrator.hpp):
+#define ISPH_STEP_SCALARS(X)                                                                 \
+  X(double, time, "time", "simulated time")                                                 \
+  X(std::int64_t, step, "", "steps taken since t = 0")                                      \
+  X(double, body_force, "length/time^2", "F_e of the last step (flow-rate control)")        \
+  X(double, max_acceleration, "length/time^2", "max |f| of the last step (Eq. 14)")
+// The run control's (time/simulation.hpp):
+#define ISPH_SCHEDULE_SCALARS(X)                                                             \
+  X(double, next_snapshot_time, "time", "when the next snapshot is due")                    \
+  X(std::int64_t, snapshot_index, "", "number of the next snapshot file")                   \
+  X(double, next_restart_time, "time", "when the next restart file is due")                 \
+  X(double, wall_seconds, "s", "wall-clock seconds of the run up to this state, all legs")
+
+#define ISPH_DECLARE_SCALAR(type, name, units, meaning) type name = 0;
+struct StepScalars {
+  ISPH_STEP_SCALARS(ISPH_DECLARE_SCALAR)
+};
+struct ScheduleScalars {
+  ISPH_SCHEDULE_SCALARS(ISPH_DECLARE_SCALAR)
+};
+#undef ISPH_DECLARE_SCALAR
+
 /// Everything that determines the rest of a run besides the parameters.
 struct RestartState {
   ParticleStore particles;
-  double time = 0;
-  std::int64_t step = 0;
-  double body_force = 0;         // F_e of the last step
-  double max_acceleration = 0;   // max |f| of the last step (Eq. 14)
-  double next_snapshot_time = 0;
-  std::int64_t snapshot_index = 0;
-  double next_restart_time = 0;
-  double wall_seconds = 0;  // wall-clock seconds of the run up to this state, over all its legs
+  StepScalars step_state;
+  ScheduleScalars schedule;
   std::vector<SteadySample> steady_history;
   std::vector<SampleBlock> sampling_blocks;  // sums of the time-averaged fields
 };

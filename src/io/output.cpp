@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <type_traits>
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
@@ -155,12 +156,15 @@ void RunOutput::write_xdmf() {
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << s.particles << "\"/>\n"
       << "    <Geometry GeometryType=\"X_Y\">\n     " << item("x", "Float", 8) << "\n     "
       << item("y", "Float", 8) << "\n    </Geometry>\n";
-    const std::pair<const char*, std::pair<const char*, int>> fields[] = {
-        {"u", {"Float", 8}}, {"v", {"Float", 8}}, {"p", {"Float", 8}},
-        {"kind", {"Char", 1}}, {"id", {"Int", 8}}};
-    for (const auto& [name, type] : fields)
+    // Every snapshot field of the declaration (particles/particle_fields.def) but the position.
+    ParticleStore{}.for_each_field([&](const FieldInfo& info, const auto& field) {
+      using T = typename std::decay_t<decltype(field)>::value_type;
+      if (!info.in_snapshots || info.name == "x" || info.name == "y") return;
+      const char* type = std::is_floating_point_v<T> ? "Float" : sizeof(T) == 1 ? "Char" : "Int";
+      const std::string name(info.name);
       x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
-        << item(name, type.first, type.second) << "\n    </Attribute>\n";
+        << item(name, type, static_cast<int>(sizeof(T))) << "\n    </Attribute>\n";
+    });
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";

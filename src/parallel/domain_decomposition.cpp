@@ -3,43 +3,30 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace isph {
 
 namespace {
 
-// A particle travels as one record of doubles (ids and kinds are exact as doubles up to 2^53).
-constexpr int particle_record = 13;
+// A particle travels as one record of doubles, one per field the declaration marks for MPI
+// (particles/particle_fields.def); ids and kinds are exact as doubles up to 2^53.
+const int particle_record = ParticleStore::mpi_record_length();
 
 void pack(const ParticleStore& s, std::size_t a, std::vector<double>& out) {
-  out.insert(out.end(), {s.x[a], s.y[a], s.u[a], s.v[a], s.p[a], s.normal_x[a], s.normal_y[a],
-                         static_cast<double>(s.kind[a]), static_cast<double>(s.wall[a]),
-                         static_cast<double>(s.id[a]), static_cast<double>(s.owner_id[a]),
-                         static_cast<double>(s.partner_id[a]), s.owner_weight[a]});
+  s.for_each_field([&](const FieldInfo& info, const auto& field) {
+    if (info.in_mpi_records) out.push_back(static_cast<double>(field[a]));
+  });
 }
 
 void append(ParticleStore& s, const double* r) {
-  s.x.push_back(r[0]); s.y.push_back(r[1]); s.u.push_back(r[2]); s.v.push_back(r[3]);
-  s.p.push_back(r[4]); s.normal_x.push_back(r[5]); s.normal_y.push_back(r[6]);
-  s.kind.push_back(static_cast<Kind>(r[7])); s.wall.push_back(static_cast<Wall>(r[8]));
-  s.id.push_back(static_cast<std::int64_t>(r[9])); s.owner_id.push_back(static_cast<std::int64_t>(r[10]));
-  s.partner_id.push_back(static_cast<std::int64_t>(r[11])); s.owner_weight.push_back(r[12]);
-  s.owner.push_back(-1); s.partner.push_back(-1);
-}
-
-/// Keeps the particles with keep[a] (order preserved).
-void compact(ParticleStore& s, const std::vector<char>& keep) {
-  std::size_t out = 0;
-  for (std::size_t a = 0; a < s.size(); ++a) {
-    if (!keep[a]) continue;
-    s.x[out] = s.x[a]; s.y[out] = s.y[a]; s.u[out] = s.u[a]; s.v[out] = s.v[a]; s.p[out] = s.p[a];
-    s.kind[out] = s.kind[a]; s.wall[out] = s.wall[a]; s.id[out] = s.id[a];
-    s.owner_id[out] = s.owner_id[a]; s.normal_x[out] = s.normal_x[a];
-    s.normal_y[out] = s.normal_y[a];
-    s.partner_id[out] = s.partner_id[a]; s.owner_weight[out] = s.owner_weight[a];
-    ++out;
-  }
-  s.resize(out);
+  int k = 0;
+  s.for_each_field([&](const FieldInfo& info, auto& field) {
+    using T = typename std::decay_t<decltype(field)>::value_type;
+    field.push_back(info.in_mpi_records ? static_cast<T>(r[k++]) : T{});
+  });
+  s.owner.push_back(-1);
+  s.partner.push_back(-1);
 }
 
 }  // namespace
@@ -107,7 +94,7 @@ void DomainDecomposition::keep_owned(ParticleStore& s) {
     s.refresh_owner_indices();
     std::vector<char> keep(s.size());
     for (std::size_t a = 0; a < s.size(); ++a) keep[a] = home_rank(s, a) == rank_;
-    compact(s, keep);
+    s.compact(keep);
     s.refresh_owner_indices();
   }
   owned_ = s.size();
@@ -155,7 +142,7 @@ void DomainDecomposition::migrate(ParticleStore& s) {
     keep[a] = 0;
   }
   exchange(send_buffer_, recv_buffer_, particle_record);
-  compact(s, keep);
+  s.compact(keep);
   for (std::size_t k = 0; k < recv_buffer_.size(); k += particle_record) append(s, &recv_buffer_[k]);
   s.refresh_owner_indices();
   owned_ = s.size();

@@ -113,10 +113,9 @@ struct PairArrays {
 }  // namespace
 
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
-                          const std::vector<double>& y, double radius, NeighbourList& list,
-                          std::size_t rows) {
+                          const std::vector<double>& y, const std::vector<double>& h,
+                          double support_over_h, NeighbourList& list, std::size_t rows) {
   const std::size_t n = std::min(rows, x.size());
-  const double radius2 = radius * radius;
   const auto& members = cells.cell_particles();
   std::vector<std::int32_t>& count = list.row_count;
   count.resize(n);
@@ -150,7 +149,8 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
           const double dx = box.wrap_dx(x[a] - x[b]);
           const double dy = box.wrap_dy(y[a] - y[b]);
           const double r2 = dx * dx + dy * dy;
-          if (r2 < radius2) {
+          const double radius = support_over_h * pair_smoothing_length(h[a], h[b]);
+          if (r2 < radius * radius) {
             out.index[k] = b;
             out.dx[k] = dx;
             out.dy[k] = dy;

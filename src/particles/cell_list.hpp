@@ -31,6 +31,12 @@ struct DomainBox {
   double wrap_y(double y) const;
 };
 
+/// The smoothing length of the pair (a, b). Every pair operator evaluates W and grad W at
+/// h_ab = (h_a + h_b) / 2, which keeps W_ab = W_ba and grad_a W_ab = -grad_b W_ba, so the
+/// pair forces stay antisymmetric (momentum conserved) across a change of resolution; it is
+/// the mean of Vacondio et al. (2013) and Sun et al. (2017). On a uniform set h_ab = h exactly.
+inline double pair_smoothing_length(double h_a, double h_b) { return 0.5 * (h_a + h_b); }
+
 class CellList {
 public:
   /// `cell_size` must be at least the interaction radius.
@@ -82,11 +88,13 @@ struct NeighbourList {
   }
 };
 
-/// Finds all pairs closer than `radius` (excluding self) using a binned cell list, for the
-/// first `rows` particles (all of them by default; a rank lists its owned particles, whose
-/// neighbours may be ghosts). Leaves F zeroed; kernels fill it (sph/kernels.hpp).
+/// Finds all pairs (a, b) closer than the pair's support, support_over_h * (h_a + h_b) / 2
+/// (excluding self), using a binned cell list whose cells are at least the largest support
+/// wide, for the first `rows` particles (all of them by default; a rank lists its owned
+/// particles, whose neighbours may be ghosts). Leaves F zeroed; kernels fill it (sph/kernels.hpp).
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
-                          const std::vector<double>& y, double radius, NeighbourList& list,
+                          const std::vector<double>& y, const std::vector<double>& h,
+                          double support_over_h, NeighbourList& list,
                           std::size_t rows = static_cast<std::size_t>(-1));
 
 }  // namespace isph

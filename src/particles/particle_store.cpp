@@ -7,22 +7,6 @@
 
 namespace isph {
 
-void ParticleStore::resize(std::size_t n) {
-  x.resize(n); y.resize(n); u.resize(n); v.resize(n); p.resize(n);
-  kind.resize(n); wall.resize(n); id.resize(n); owner_id.resize(n);
-  normal_x.resize(n); normal_y.resize(n); owner.resize(n);
-  partner_id.resize(n, -1); owner_weight.resize(n, 1.0); partner.resize(n, -1);
-}
-
-void ParticleStore::push_back(double px, double py, Kind k, Wall w, std::int64_t owner_label,
-                              double nx, double ny) {
-  const auto n = static_cast<std::int64_t>(size());
-  x.push_back(px); y.push_back(py); u.push_back(0); v.push_back(0); p.push_back(0);
-  kind.push_back(k); wall.push_back(w); id.push_back(n); owner_id.push_back(owner_label);
-  normal_x.push_back(nx); normal_y.push_back(ny); owner.push_back(-1);
-  partner_id.push_back(-1); owner_weight.push_back(1.0); partner.push_back(-1);
-}
-
 namespace {
 template <class T>
 void permute(std::vector<T>& field, const std::vector<std::int32_t>& order) {
@@ -33,13 +17,52 @@ void permute(std::vector<T>& field, const std::vector<std::int32_t>& order) {
 }
 }  // namespace
 
+void ParticleStore::resize(std::size_t n) {
+#define ISPH_PARTICLE_FIELD(type, name, initial, mpi, restart, snapshot, units, meaning) \
+  name.resize(n, initial);
+#include "particles/particle_fields.def"
+#undef ISPH_PARTICLE_FIELD
+  owner.resize(n, -1);
+  partner.resize(n, -1);
+}
+
+std::size_t ParticleStore::push_back() {
+  const std::size_t n = size();
+  resize(n + 1);
+  id[n] = static_cast<std::int64_t>(n);
+  return n;
+}
+
+void ParticleStore::push_back(double px, double py, Kind k, Wall w, std::int64_t owner_label,
+                              double nx, double ny) {
+  const std::size_t a = push_back();
+  x[a] = px; y[a] = py; kind[a] = k; wall[a] = w; owner_id[a] = owner_label;
+  normal_x[a] = nx; normal_y[a] = ny;
+}
+
+void ParticleStore::append_copy(const ParticleStore& from, std::size_t a) {
+  for_each_field_pair(*this, from, [&](const FieldInfo&, auto& to_field, const auto& from_field) {
+    to_field.push_back(from_field[a]);
+  });
+  owner.push_back(-1);
+  partner.push_back(-1);
+}
+
 void ParticleStore::reorder(const std::vector<std::int32_t>& order) {
   if (order.size() != size()) throw std::logic_error("reorder: permutation of the wrong size");
-  permute(x, order); permute(y, order); permute(u, order); permute(v, order); permute(p, order);
-  permute(kind, order); permute(wall, order); permute(id, order); permute(owner_id, order);
-  permute(normal_x, order); permute(normal_y, order);
-  permute(partner_id, order); permute(owner_weight, order);
+  for_each_field([&](const FieldInfo&, auto& field) { permute(field, order); });
   refresh_owner_indices();
+}
+
+void ParticleStore::compact(const std::vector<char>& keep) {
+  for_each_field([&](const FieldInfo&, auto& field) {
+    std::size_t out = 0;
+    for (std::size_t a = 0; a < field.size(); ++a)
+      if (keep[a]) field[out++] = field[a];
+    field.resize(out);
+  });
+  owner.resize(size());
+  partner.resize(size());
 }
 
 void ParticleStore::refresh_owner_indices() {
@@ -61,14 +84,22 @@ void ParticleStore::refresh_owner_indices() {
 }
 
 std::size_t ParticleStore::held_bytes() const {
-  return isph::held_bytes(x, y, u, v, p, normal_x, normal_y, id, owner_id) +
-         isph::held_bytes(partner_id, owner_weight, partner) +
-         isph::held_bytes(kind, wall, owner, index_of_id);
+  std::size_t bytes = isph::held_bytes(owner, partner, index_of_id);
+  for_each_field([&](const FieldInfo&, const auto& field) { bytes += isph::held_bytes(field); });
+  return bytes;
 }
 
 std::size_t ParticleStore::count(Kind k) const {
   std::size_t n = 0;
   for (Kind c : kind) n += c == k;
+  return n;
+}
+
+int ParticleStore::mpi_record_length() {
+  int n = 0;
+#define ISPH_PARTICLE_FIELD(type, name, initial, mpi, restart, snapshot, units, meaning) n += (mpi) ? 1 : 0;
+#include "particles/particle_fields.def"
+#undef ISPH_PARTICLE_FIELD
   return n;
 }
 

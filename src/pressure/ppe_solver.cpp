@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -16,13 +17,27 @@
 
 namespace isph {
 
+namespace {
+// hypre reports an error through the return code of the call (its global error flag). Every
+// call is checked: an error becomes a std::runtime_error naming the call and hypre's own
+// description (the run then ends with exit status 1 and no further output).
+void check_hypre(HYPRE_Int code, const char* call) {
+  if (code == 0) return;
+  char description[512] = {};
+  HYPRE_DescribeError(code, description);
+  throw std::runtime_error(std::string("hypre: ") + call + " returned error " + std::to_string(code) +
+                           " (" + description + ")");
+}
+}  // namespace
+#define ISPH_HYPRE(call) check_hypre(call, #call)
+
 ParallelEnvironment::ParallelEnvironment(int* argc, char*** argv) {
   MPI_Init(argc, argv);
-  HYPRE_Init();
+  ISPH_HYPRE(HYPRE_Init());
 }
 
 ParallelEnvironment::~ParallelEnvironment() {
-  HYPRE_Finalize();
+  HYPRE_Finalize();  // in a destructor: nothing to report to
   MPI_Finalize();
 }
 
@@ -61,8 +76,8 @@ void number_unknowns(const ParticleStore& s, std::size_t owned, bool renumber, M
 
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
                               const std::vector<double>& divergence,
-                              const std::vector<double>& dummy_offset, double dt, double volume,
-                              double density, double eta2, std::int64_t reference_id,
+                              const std::vector<double>& dummy_offset, double dt,
+                              double density, double eta2_factor, std::int64_t reference_id,
                               PressureSystem& sys, const PressureOptions& options) {
   if (sys.column_of.size() != s.size()) throw std::logic_error("PPE columns of the ghosts missing");
   sys.reference_row = reference_id >= 0 && reference_id < static_cast<std::int64_t>(sys.row_of_id.size())
@@ -125,9 +140,10 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
         double offset_source = 0;
         for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
           const std::int32_t b = list.index[k];
+          const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(s.h[a], s.h[b]));
           const double w = -(L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
-                                                            list.r2[k], eta2, volume, density)
-                               : laplacian_weight(list.F[k], list.r2[k], eta2, volume, density));
+                                                            list.r2[k], eta2, s.volume[b], density)
+                               : laplacian_weight(list.F[k], list.r2[k], eta2, s.volume[b], density));
           // A dummy that is not an unknown takes its edge particle's pressure plus an offset.
           const bool tied = sys.column_of[b] < 0;
           if (tied) offset_source += w * dummy_offset[b];
@@ -206,6 +222,7 @@ PressureSolver::PressureSolver(MPI_Comm comm, const PpeParams& params)
 PressureSolver::~PressureSolver() { release_hierarchy(); }
 
 void PressureSolver::release_hierarchy() {
+  // Called from the destructor too: release quietly (a failure here cannot be acted on).
   if (hypre_->krylov) HYPRE_ParCSRBiCGSTABDestroy(hypre_->krylov);
   if (hypre_->amg) HYPRE_BoomerAMGDestroy(hypre_->amg);
   if (hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(hypre_->hierarchy_matrix);
@@ -226,21 +243,21 @@ bool PressureSolver::rebuild_due(std::size_t unknowns) const {
 
 void PressureSolver::build_hierarchy() {
   HYPRE_Solver& amg = hypre_->amg;
-  HYPRE_BoomerAMGCreate(&amg);
-  HYPRE_BoomerAMGSetCoarsenType(amg, params_.amg_coarsen_type);
-  HYPRE_BoomerAMGSetInterpType(amg, params_.amg_interp_type);
-  HYPRE_BoomerAMGSetPMaxElmts(amg, params_.amg_pmax);
-  HYPRE_BoomerAMGSetStrongThreshold(amg, params_.amg_strong_threshold);
-  HYPRE_BoomerAMGSetAggNumLevels(amg, params_.amg_aggressive_levels);
+  ISPH_HYPRE(HYPRE_BoomerAMGCreate(&amg));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetCoarsenType(amg, params_.amg_coarsen_type));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetInterpType(amg, params_.amg_interp_type));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetPMaxElmts(amg, params_.amg_pmax));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetStrongThreshold(amg, params_.amg_strong_threshold));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetAggNumLevels(amg, params_.amg_aggressive_levels));
   if (params_.amg_relax_type >= 0) HYPRE_BoomerAMGSetRelaxType(amg, params_.amg_relax_type);
-  HYPRE_BoomerAMGSetMaxIter(amg, 1);  // one V-cycle per preconditioner application
-  HYPRE_BoomerAMGSetTol(amg, 0.0);
-  HYPRE_BoomerAMGSetPrintLevel(amg, 0);
-  HYPRE_ParCSRBiCGSTABCreate(comm_, &hypre_->krylov);
-  HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance);
-  HYPRE_ParCSRBiCGSTABSetMaxIter(hypre_->krylov, params_.max_iterations);
-  HYPRE_ParCSRBiCGSTABSetLogging(hypre_->krylov, 1);
-  HYPRE_ParCSRBiCGSTABSetPrecond(hypre_->krylov, HYPRE_BoomerAMGSolve, keep_hierarchy, amg);
+  ISPH_HYPRE(HYPRE_BoomerAMGSetMaxIter(amg, 1));  // one V-cycle per preconditioner application
+  ISPH_HYPRE(HYPRE_BoomerAMGSetTol(amg, 0.0));
+  ISPH_HYPRE(HYPRE_BoomerAMGSetPrintLevel(amg, 0));
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABCreate(comm_, &hypre_->krylov));
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance));
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetMaxIter(hypre_->krylov, params_.max_iterations));
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetLogging(hypre_->krylov, 1));
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetPrecond(hypre_->krylov, HYPRE_BoomerAMGSolve, keep_hierarchy, amg));
 }
 
 void PressureSolver::share_reference_equation(const PressureSystem& sys) {
@@ -272,8 +289,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   double t0 = omp_get_wtime();
 
   HYPRE_IJMatrix A;
-  HYPRE_IJMatrixCreate(comm_, lower, upper, lower, upper, &A);
-  HYPRE_IJMatrixSetObjectType(A, HYPRE_PARCSR);
+  ISPH_HYPRE(HYPRE_IJMatrixCreate(comm_, lower, upper, lower, upper, &A));
+  ISPH_HYPRE(HYPRE_IJMatrixSetObjectType(A, HYPRE_PARCSR));
   // Exact sizes of each row's local (diagonal-block) and off-rank parts: hypre then writes the
   // values straight into its CSR arrays, with no auxiliary row storage to grow and copy.
   std::vector<HYPRE_Int>& sizes = sizes_;
@@ -288,8 +305,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     diag_sizes_[r] = local;
     offd_sizes_[r] = sys.row_size[r] - local;
   }
-  HYPRE_IJMatrixSetDiagOffdSizes(A, diag_sizes_.data(), offd_sizes_.data());
-  HYPRE_IJMatrixInitialize(A);
+  ISPH_HYPRE(HYPRE_IJMatrixSetDiagOffdSizes(A, diag_sizes_.data(), offd_sizes_.data()));
+  ISPH_HYPRE(HYPRE_IJMatrixInitialize(A));
   std::vector<HYPRE_BigInt>& row_ids = row_ids_;
   row_ids.resize(rows);
   for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids[r] = lower + r;
@@ -302,37 +319,43 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     columns_.assign(sys.column.begin(), sys.column.end());
     columns = columns_.data();
   }
-  HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(), columns,
-                          sys.value.data());
-  HYPRE_IJMatrixAssemble(A);
+  ISPH_HYPRE(HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(), columns,
+                          sys.value.data()));
+  ISPH_HYPRE(HYPRE_IJMatrixAssemble(A));
   HYPRE_ParCSRMatrix parcsr_A;
-  HYPRE_IJMatrixGetObject(A, reinterpret_cast<void**>(&parcsr_A));
+  ISPH_HYPRE(HYPRE_IJMatrixGetObject(A, reinterpret_cast<void**>(&parcsr_A)));
 
   HYPRE_IJVector b, x;
-  HYPRE_IJVectorCreate(comm_, lower, upper, &b);
-  HYPRE_IJVectorSetObjectType(b, HYPRE_PARCSR);
-  HYPRE_IJVectorInitialize(b);
-  HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data());
-  HYPRE_IJVectorAssemble(b);
-  HYPRE_IJVectorCreate(comm_, lower, upper, &x);
-  HYPRE_IJVectorSetObjectType(x, HYPRE_PARCSR);
-  HYPRE_IJVectorInitialize(x);
-  HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
-  HYPRE_IJVectorAssemble(x);
+  ISPH_HYPRE(HYPRE_IJVectorCreate(comm_, lower, upper, &b));
+  ISPH_HYPRE(HYPRE_IJVectorSetObjectType(b, HYPRE_PARCSR));
+  ISPH_HYPRE(HYPRE_IJVectorInitialize(b));
+  ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data()));
+  ISPH_HYPRE(HYPRE_IJVectorAssemble(b));
+  ISPH_HYPRE(HYPRE_IJVectorCreate(comm_, lower, upper, &x));
+  ISPH_HYPRE(HYPRE_IJVectorSetObjectType(x, HYPRE_PARCSR));
+  ISPH_HYPRE(HYPRE_IJVectorInitialize(x));
+  ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
+  ISPH_HYPRE(HYPRE_IJVectorAssemble(x));
   HYPRE_ParVector par_b, par_x;
-  HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&par_b));
-  HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&par_x));
+  ISPH_HYPRE(HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&par_b)));
+  ISPH_HYPRE(HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&par_x)));
   stats.transfer_seconds = omp_get_wtime() - t0;
 
   std::vector<double>& guess = guess_;
   guess = pressure;
   auto run_solve = [&] {
-    HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, parcsr_A, par_b, par_x);
+    // HYPRE_ERROR_CONV (the iteration limit reached) is the solver's own business: its residual
+    // is tested below. That bit alone is cleared; any other error is a failure.
+    HYPRE_Int code = HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, parcsr_A, par_b, par_x);
+    if (code & HYPRE_ERROR_CONV) {
+      HYPRE_ClearError(HYPRE_ERROR_CONV);
+      code &= ~HYPRE_ERROR_CONV;
+    }
+    check_hypre(code, "HYPRE_ParCSRBiCGSTABSolve");
     HYPRE_Int iterations = 0;
-    HYPRE_ParCSRBiCGSTABGetNumIterations(hypre_->krylov, &iterations);
+    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetNumIterations(hypre_->krylov, &iterations));
     HYPRE_Real residual = 0;
-    HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(hypre_->krylov, &residual);
-    HYPRE_ClearAllErrors();
+    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(hypre_->krylov, &residual));
     stats.iterations += iterations;
     stats.relative_residual = std::max(stats.relative_residual, static_cast<double>(residual));
   };
@@ -342,14 +365,14 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     if (rebuild) {
       release_hierarchy();
       build_hierarchy();
-      HYPRE_BoomerAMGSetup(hypre_->amg, parcsr_A, par_b, par_x);
+      ISPH_HYPRE(HYPRE_BoomerAMGSetup(hypre_->amg, parcsr_A, par_b, par_x));
       hypre_->hierarchy_matrix = A;
       hierarchy_unknowns_ = sys.rows();
       steps_since_rebuild_ = 0;
       uniform_response_.clear();
       stats.rebuilt = true;
     }
-    HYPRE_ParCSRBiCGSTABSetup(hypre_->krylov, parcsr_A, par_b, par_x);  // Krylov work space
+    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetup(hypre_->krylov, parcsr_A, par_b, par_x));  // Krylov work space
     const double t2 = omp_get_wtime();
     stats.setup_seconds += t2 - t1;
     stats.iterations = 0;
@@ -360,11 +383,11 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   };
   if (!first_solve(rebuild_due(sys.rows())) && !stats.rebuilt) {
     // A stale hierarchy may be the reason: start again from the same guess with a fresh one.
-    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), guess.data());
+    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), guess.data()));
     first_solve(true);
   }
   stats.first_solve_iterations = stats.iterations;
-  HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
+  ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
 
   // Compatibility. The rows sum to zero, but the matrix is not symmetric, so the source is
   // compatible only up to an unknown left null vector; pinning p_ref alone would leave that
@@ -397,7 +420,7 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   rhs_norm = std::sqrt(rhs_norm);
   const double ones_norm = std::sqrt(source_rows);
   share_reference_equation(sys);
-  HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
+  ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data()));
   double alpha = 0, response_residual = 0;
   auto uniform_solve = [&](double alpha_scale) {
     // What is left of the tolerance after the first solve, with a margin for a changing alpha.
@@ -406,12 +429,12 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
         alpha_scale > 0 ? std::clamp(0.5 * budget * rhs_norm / (alpha_scale * ones_norm),
                                      1e-3 * params_.tolerance, 1e-2)
                         : params_.tolerance;
-    HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, target);
-    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, target));
+    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data()));
     stats.relative_residual = 0;
     run_solve();
     response_residual = stats.relative_residual;
-    HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data());
+    ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data()));
     // The reference row's equation applied to p and g, each rank adding the columns it holds.
     double row_of[2] = {0, 0};
     for (std::size_t e = 2; e < reference_terms_.size(); e += 2) {
@@ -431,17 +454,17 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   if (!(combined_residual() <= params_.tolerance)) {
     // The first solve left too little of the tolerance for g: continue it (warm) to a quarter
     // of the tolerance, then solve for g once more.
-    HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data());
-    HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
-    HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, 0.25 * params_.tolerance);
+    ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data()));
+    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
+    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, 0.25 * params_.tolerance));
     stats.relative_residual = 0;
     run_solve();
     first_residual = stats.relative_residual;
-    HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data());
-    HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data());
+    ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
+    ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data()));
     uniform_solve(std::fabs(alpha));
   }
-  HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance);
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance));
   for (std::size_t r = 0; r < pressure.size(); ++r) pressure[r] += alpha * uniform_response_[r];
   stats.uniform_source = last_alpha_ = alpha;
   stats.relative_residual = combined_residual();
@@ -452,8 +475,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   if (stats.rebuilt) iterations_after_rebuild_ = stats.first_solve_iterations;
   last_iterations_ = stats.first_solve_iterations;
   ++steps_since_rebuild_;
-  HYPRE_IJVectorDestroy(b);
-  HYPRE_IJVectorDestroy(x);
+  ISPH_HYPRE(HYPRE_IJVectorDestroy(b));
+  ISPH_HYPRE(HYPRE_IJVectorDestroy(x));
   if (A != hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(A);
   if (!stats.converged) invalidate();
   stats.transfer_seconds += omp_get_wtime() - t4;

@@ -91,15 +91,16 @@ struct PressureOptions {
   double wall_row_scale = 1;
 };
 
-/// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a, where a dummy
+/// Builds rows  sum_b |A_ab| (p_a - p_b) = -(div u*)_a / dt  for every unknown a (A_ab with the
+/// neighbour's volume V_b and eta_ab^2 = eta2_factor h_ab^2, sph/operators.hpp), where a dummy
 /// b has p_b = p_owner(b) + dummy_offset[b] (or the interpolation of at_dummy_source between
 /// its owner and partner, boundary/walls.hpp), the offsets moving to the
 /// right-hand side; the reference particle's row is p = 0. Needs number_unknowns first and
 /// column_of for every neighbour.
 void assemble_pressure_system(const NeighbourList& list, const ParticleStore& particles,
                               const std::vector<double>& divergence,
-                              const std::vector<double>& dummy_offset, double dt, double volume,
-                              double density, double eta2, std::int64_t reference_id,
+                              const std::vector<double>& dummy_offset, double dt,
+                              double density, double eta2_factor, std::int64_t reference_id,
                               PressureSystem& system, const PressureOptions& options = {});
 
 struct SolveStats {

@@ -19,16 +19,17 @@
 
 namespace isph {
 
-/// Eq. 11 for every row of `list` with the pair vectors r_ab + shift (u_a - u_b) in place of
+/// Eq. 11 for every row of `list` (V_b, h_ab per pair) with the pair vectors r_ab + shift (u_a - u_b) in place of
 /// r_ab (`shift` is a time) and the kernel gradient of those vectors. With `renormalise`, the
 /// corrected form with the renormalisation matrix of the displaced positions, so that the
 /// divergence stays exact for linear fields there. Pairs that would enter the support during
 /// the shift are not in the list; they would enter at the kernel's edge, where grad W vanishes
 /// to fourth order (quintic).
 template <class K>
-void displaced_velocity_divergence(const ScaledKernel<K>& kernel, const NeighbourList& list,
+void displaced_velocity_divergence(const ScaledKernel<K>&, const NeighbourList& list,
                                    const std::vector<double>& u, const std::vector<double>& v,
-                                   double shift, double volume, bool renormalise,
+                                   double shift, const std::vector<double>& volume,
+                                   const std::vector<double>& h, bool renormalise,
                                    std::vector<double>& div) {
   const std::size_t n = list.rows();
   div.resize(n);
@@ -39,7 +40,7 @@ void displaced_velocity_divergence(const ScaledKernel<K>& kernel, const Neighbou
       const std::int32_t b = list.index[k];
       const double du = u[a] - u[b], dv = v[a] - v[b];
       const double dx = list.dx[k] + shift * du, dy = list.dy[k] + shift * dv;
-      const double F = kernel.F(std::sqrt(dx * dx + dy * dy));
+      const double F = volume[b] * ScaledKernel<K>{pair_smoothing_length(h[a], h[b])}.F(std::sqrt(dx * dx + dy * dy));
       mxx += F * dx * dx;
       mxy += F * dx * dy;
       myy += F * dy * dy;
@@ -49,12 +50,12 @@ void displaced_velocity_divergence(const ScaledKernel<K>& kernel, const Neighbou
       gyy += dv * F * dy;
     }
     if (!renormalise) {
-      div[a] = -volume * (gxx + gyy);
+      div[a] = -(gxx + gyy);
       continue;
     }
     double lxx, lxy, lyy;
-    invert_moment_matrix(-volume * mxx, -volume * mxy, -volume * myy, lxx, lxy, lyy);
-    div[a] = -volume * (lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
+    invert_moment_matrix(-mxx, -mxy, -myy, lxx, lxy, lyy);
+    div[a] = -(lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
   }
 }
 

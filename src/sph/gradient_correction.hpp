@@ -1,13 +1,13 @@
 // Kernel gradient correction (Bonet & Lok 1999; Randles & Libersky 1996): the renormalisation
-// matrix L_a = [ sum_b V (r_b - r_a) (x) grad_a W_ab ]^-1, so that the corrected gradient
-// sum_b V (f_b - f_a) L_a grad_a W_ab is exact for every linear field f, whatever the particle
-// disorder or a truncated support. A swappable piece chosen by `scheme.gradient_correction`:
+// matrix L_a = [ sum_b V_b (r_b - r_a) (x) grad_a W_ab ]^-1, so that the corrected gradient
+// sum_b V_b (f_b - f_a) L_a grad_a W_ab is exact for every linear field f, whatever the particle
+// disorder, a truncated support or a change of resolution (V_b and h_ab vary) inside it. A swappable piece chosen by `scheme.gradient_correction`:
 // 'none' (the paper, L = I) or 'renormalised'.
 #pragma once
 #include <memory>
-#include <string>
 #include <vector>
 
+#include "input/options.hpp"
 #include "particles/cell_list.hpp"
 
 namespace isph {
@@ -27,7 +27,7 @@ class GradientCorrection {
 public:
   virtual ~GradientCorrection() = default;
   /// Recomputes the matrices for the present neighbour list (F filled).
-  virtual void update(const NeighbourList& list, double volume) = 0;
+  virtual void update(const NeighbourList& list, const std::vector<double>& volume) = 0;
   /// The matrices, or nullptr where the operators run uncorrected.
   virtual const Renormalisation* matrices() const = 0;
 };
@@ -51,9 +51,9 @@ inline void invert_moment_matrix(double mxx, double mxy, double myy, double& lxx
 
 /// Fills L for every row of `list`. Rows whose moment matrix is close to singular (a particle
 /// with too few neighbours to span the plane) keep L = I.
-void compute_renormalisation(const NeighbourList& list, double volume, Renormalisation& L);
+void compute_renormalisation(const NeighbourList& list, const std::vector<double>& volume,
+                             Renormalisation& L);
 
-/// `name`: 'none' or 'renormalised'.
-std::unique_ptr<GradientCorrection> make_gradient_correction(const std::string& name);
+std::unique_ptr<GradientCorrection> make_gradient_correction(Correction choice);
 
 }  // namespace isph

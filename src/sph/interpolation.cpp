@@ -1,5 +1,6 @@
 #include "sph/interpolation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -20,13 +21,13 @@ struct PointValue {
   bool valid = false;
 };
 
-// Kernel-weighted fit of f ~ a0 + a1 dx + a2 dy around the point (dx in units of h); with
-// `shepard` only a0 (the normalised weighted mean). Returns a0 for u, v, p.
+// Kernel-weighted fit of f ~ a0 + a1 dx + a2 dy around the point (dx in units of the largest
+// h, `kernel.h`, which also sets the cell size); with `shepard` only a0 (the normalised weighted
+// mean). Returns a0 for u, v, p.
 template <class K>
 PointValue interpolate_point(const ScaledKernel<K>& kernel, Interpolation how, const CellList& cells,
-                             const DomainBox& box, const ParticleStore& s, double X, double Y,
-                             double volume) {
-  const double radius2 = kernel.radius() * kernel.radius(), inv_h = 1.0 / kernel.h;
+                             const DomainBox& box, const ParticleStore& s, double X, double Y) {
+  const double inv_h = 1.0 / kernel.h;
   double M[3][3] = {}, fu[3] = {}, fv[3] = {}, fp[3] = {};
   int around[9];
   const int m = cells.neighbour_cells(cells.cell_of(X, Y), around);
@@ -38,8 +39,9 @@ PointValue interpolate_point(const ScaledKernel<K>& kernel, Interpolation how, c
       if (s.kind[b] != Kind::fluid) continue;
       const double dx = box.wrap_dx(s.x[b] - X), dy = box.wrap_dy(s.y[b] - Y);
       const double r2 = dx * dx + dy * dy;
-      if (r2 >= radius2) continue;
-      const double w = kernel.W(std::sqrt(r2)) * volume;
+      const ScaledKernel<K> own{s.h[b]};
+      if (r2 >= own.radius() * own.radius()) continue;
+      const double w = own.W(std::sqrt(r2)) * s.volume[b];
       const double basis[3] = {1.0, dx * inv_h, dy * inv_h};
       for (int i = 0; i < 3; ++i) {
         for (int k = 0; k < 3; ++k) M[i][k] += w * basis[i] * basis[k];
@@ -81,14 +83,7 @@ PointValue interpolate_point(const ScaledKernel<K>& kernel, Interpolation how, c
 }
 }  // namespace
 
-Interpolation interpolation_from_name(const std::string& name) {
-  if (name == "mls") return Interpolation::mls;
-  if (name == "shepard") return Interpolation::shepard;
-  throw std::invalid_argument("unknown interpolation '" + name + "'");
-}
-
-PointValues interpolate_fluid(const ParticleStore& source, const DomainBox& box,
-                              const std::string& kernel_name, double h, double volume,
+PointValues interpolate_fluid(const ParticleStore& source, const DomainBox& box, KernelType kernel_type,
                               Interpolation how, const std::vector<double>& X,
                               const std::vector<double>& Y) {
   if (X.size() != Y.size()) throw std::invalid_argument("interpolate_fluid: X and Y differ in length");
@@ -98,12 +93,14 @@ PointValues interpolate_fluid(const ParticleStore& source, const DomainBox& box,
   out.v.assign(n, nan);
   out.p.assign(n, nan);
   out.valid.assign(n, 0);
-  with_kernel(kernel_name, h, [&](auto kernel) {
+  double h_max = 0;
+  for (std::size_t b = 0; b < source.size(); ++b) h_max = std::max(h_max, source.h[b]);
+  Kernel(kernel_type).visit(h_max, [&](auto kernel) {
     CellList cells(box, kernel.radius());
     cells.bin(source.x, source.y);
 #pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < n; ++k) {
-      const PointValue value = interpolate_point(kernel, how, cells, box, source, X[k], Y[k], volume);
+      const PointValue value = interpolate_point(kernel, how, cells, box, source, X[k], Y[k]);
       if (!value.valid) continue;
       out.u[k] = value.u;
       out.v[k] = value.v;

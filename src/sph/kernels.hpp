@@ -2,12 +2,14 @@
 //   quintic spline (Morris et al. 1997; support 3h), cubic spline (Monaghan & Lattanzio 1985;
 //   support 2h) and Wendland C2 (Wendland 1995; support 2h).
 // Each kernel is a small struct; the solver picks one at a single dispatch point
-// (`with_kernel`) so the pair loop is compiled once per kernel with no branch inside.
+// (`Kernel::visit`) so the pair loop is compiled once per kernel with no branch inside.
 #pragma once
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "input/parameters.hpp"
 #include "particles/cell_list.hpp"
 
 namespace isph {
@@ -75,23 +77,40 @@ struct ScaledKernel {
   double F(double r) const { return K::df_over_q(r / h) / (h * h * h * h); }
 };
 
-/// Calls `body(ScaledKernel<K>{h})` with the kernel named `name`.
-template <class Body>
-decltype(auto) with_kernel(const std::string& name, double h, Body&& body) {
-  if (name == "quintic") return body(ScaledKernel<QuinticSpline>{h});
-  if (name == "cubic") return body(ScaledKernel<CubicSpline>{h});
-  if (name == "wendland2") return body(ScaledKernel<WendlandC2>{h});
-  throw std::invalid_argument("unknown kernel '" + name + "'");
-}
+/// The run's kernel, chosen once from scheme.kernel: its support and the dispatch of the pair
+/// loops, which are compiled once per kernel with no branch inside.
+class Kernel {
+public:
+  explicit Kernel(KernelType type) : type_(type) {}
+  KernelType type() const { return type_; }
+  double support_over_h() const { return kernel_support_over_h(type_); }
+  /// Calls `body(ScaledKernel<K>{h})` with the chosen kernel K.
+  template <class Body>
+  decltype(auto) visit(double h, Body&& body) const {
+    switch (type_) {
+      case KernelType::cubic: return body(ScaledKernel<CubicSpline>{h});
+      case KernelType::wendland2: return body(ScaledKernel<WendlandC2>{h});
+      case KernelType::quintic: break;
+    }
+    return body(ScaledKernel<QuinticSpline>{h});
+  }
+  /// W(r, h).
+  double W(double r, double h) const {
+    return visit(h, [&](auto k) { return k.W(r); });
+  }
 
-/// Fills list.F = (1/r) dW/dr for every pair (Eq. 2 differentiated).
+private:
+  KernelType type_;
+};
+
+/// Fills list.F = (1/r) dW/dr at h_ab for every pair (Eq. 2 differentiated).
 template <class K>
-void fill_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list) {
-  const std::size_t pairs = list.index.size();
-  const double* r2 = list.r2.data();
-  double* F = list.F.data();
-#pragma omp parallel for simd schedule(static)
-  for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
+void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h, NeighbourList& list) {
+  const std::size_t rows = list.rows();
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < rows; ++a)
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
+      list.F[k] = ScaledKernel<K>{pair_smoothing_length(h[a], h[list.index[k]])}.F(std::sqrt(list.r2[k]));
 }
 
 }  // namespace isph

@@ -5,24 +5,25 @@
 namespace isph {
 
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
-                         const std::vector<double>& v, double volume, std::vector<double>& div,
-                         const Renormalisation* L) {
+                         const std::vector<double>& v, const std::vector<double>& volume,
+                         std::vector<double>& div, const Renormalisation* L) {
   const std::size_t n = list.rows();
   div.resize(n);
   if (L) {
-    // div u = trace(L_a G_a), G_a = sum_b V (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
+    // div u = trace(L_a G_a), G_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
-        const double du = (u[a] - u[b]) * list.F[k], dv = (v[a] - v[b]) * list.F[k];
+        const double vf = volume[b] * list.F[k];
+        const double du = (u[a] - u[b]) * vf, dv = (v[a] - v[b]) * vf;
         gxx += du * list.dx[k];
         gxy += du * list.dy[k];
         gyx += dv * list.dx[k];
         gyy += dv * list.dy[k];
       }
-      div[a] = -volume * (L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
+      div[a] = -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
     }
     return;
   }
@@ -31,37 +32,39 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
     double s = 0;
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
       const std::int32_t b = list.index[k];
-      s += list.F[k] * ((u[a] - u[b]) * list.dx[k] + (v[a] - v[b]) * list.dy[k]);
+      s += volume[b] * list.F[k] * ((u[a] - u[b]) * list.dx[k] + (v[a] - v[b]) * list.dy[k]);
     }
-    div[a] = -volume * s;
+    div[a] = -s;
   }
 }
 
-void pressure_gradient(const NeighbourList& list, const std::vector<double>& p, double volume,
-                       double density, std::vector<double>& gx, std::vector<double>& gy,
-                       GradientForm form, const Renormalisation* L) {
+void pressure_gradient(const NeighbourList& list, const std::vector<double>& p,
+                       const std::vector<double>& volume, double density, std::vector<double>& gx,
+                       std::vector<double>& gy, GradientForm form, const Renormalisation* L) {
   const std::size_t n = list.rows();
   gx.resize(n);
   gy.resize(n);
-  const double c = volume / density;
+  const double inv_density = 1.0 / density;
   // (p_a + p_b) or (p_b - p_a): the same loop with the sign of p_a flipped.
   const double own = form == GradientForm::symmetric ? 1.0 : -1.0;
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) {
     double sx = 0, sy = 0;
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const double w = (own * p[a] + p[list.index[k]]) * list.F[k];
+      const std::int32_t b = list.index[k];
+      const double w = volume[b] * (own * p[a] + p[b]) * list.F[k];
       sx += w * list.dx[k];
       sy += w * list.dy[k];
     }
     if (L) L->apply(a, sx, sy);
-    gx[a] = c * sx;
-    gy[a] = c * sy;
+    gx[a] = inv_density * sx;
+    gy[a] = inv_density * sy;
   }
 }
 
-void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, double volume,
-                      double density, double eta2, std::vector<double>& lap,
+void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f,
+                      const std::vector<double>& volume, const std::vector<double>& h,
+                      double density, double eta2_factor, std::vector<double>& lap,
                       const Renormalisation* L) {
   const std::size_t n = list.rows();
   lap.resize(n);
@@ -69,10 +72,12 @@ void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, d
   for (std::size_t a = 0; a < n; ++a) {
     double s = 0;
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const std::int32_t b = list.index[k];
+      const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(h[a], h[b]));
       const double w = L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
-                                                      list.r2[k], eta2, volume, density)
-                         : laplacian_weight(list.F[k], list.r2[k], eta2, volume, density);
-      s += w * (f[a] - f[list.index[k]]);
+                                                      list.r2[k], eta2, volume[b], density)
+                         : laplacian_weight(list.F[k], list.r2[k], eta2, volume[b], density);
+      s += w * (f[a] - f[b]);
     }
     lap[a] = s;
   }
@@ -80,7 +85,7 @@ void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f, d
 
 namespace {
 
-// Monaghan (1992): sum_b V 2(d+2) nu (u_ab . r_ab)/(r^2 + eta^2) grad_a W_ab, d = 2.
+// Monaghan (1992): sum_b V_b 2(d+2) nu (u_ab . r_ab)/(r^2 + eta^2) grad_a W_ab, d = 2.
 struct MonaghanPair {
   static void add(double nu_volume, double eta2, double u_ab, double v_ab, double dx, double dy,
                   double r2, double F, double& ax, double& ay) {
@@ -90,7 +95,7 @@ struct MonaghanPair {
   }
 };
 
-// Morris et al. (1997): sum_b V 2 nu (r_ab . grad_a W_ab)/(r^2 + eta^2) u_ab.
+// Morris et al. (1997): sum_b V_b 2 nu (r_ab . grad_a W_ab)/(r^2 + eta^2) u_ab.
 struct MorrisPair {
   static void add(double nu_volume, double eta2, double u_ab, double v_ab, double, double,
                   double r2, double F, double& ax, double& ay) {
@@ -103,9 +108,9 @@ struct MorrisPair {
 template <class Pair>
 class ViscousTermOf final : public ViscousTerm {
 public:
-  ViscousTermOf(double nu, double volume, double eta2) : nu_volume_(nu * volume), eta2_(eta2) {}
+  ViscousTermOf(double nu, double eta2_factor) : nu_(nu), eta2_factor_(eta2_factor) {}
 
-  void accelerations(const NeighbourList& list, const std::vector<Kind>& kind,
+  void accelerations(const NeighbourList& list, const ParticleStore& s,
                      const std::vector<double>& u, const std::vector<double>& v,
                      std::vector<double>& ax, std::vector<double>& ay) const override {
     const std::size_t n = list.rows();
@@ -114,10 +119,11 @@ public:
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       double sx = 0, sy = 0;
-      if (kind[a] == Kind::fluid) {
+      if (s.kind[a] == Kind::fluid) {
         for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
           const std::int32_t b = list.index[k];
-          Pair::add(nu_volume_, eta2_, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k],
+          const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(s.h[a], s.h[b]));
+          Pair::add(nu_ * s.volume[b], eta2, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k],
                     list.r2[k], list.F[k], sx, sy);
         }
       }
@@ -126,22 +132,23 @@ public:
     }
   }
 
-  void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double& ax,
-            double& ay) const override {
-    Pair::add(nu_volume_, eta2_, u_ab, v_ab, dx, dy, r2, F, ax, ay);
+  void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double volume_b,
+            double h_ab, double& ax, double& ay) const override {
+    Pair::add(nu_ * volume_b, pair_eta2(eta2_factor_, h_ab), u_ab, v_ab, dx, dy, r2, F, ax, ay);
   }
 
 private:
-  double nu_volume_, eta2_;
+  double nu_, eta2_factor_;
 };
 
 }  // namespace
 
-std::unique_ptr<ViscousTerm> make_viscous_term(const std::string& name, double nu, double volume,
-                                               double eta2) {
-  if (name == "monaghan") return std::make_unique<ViscousTermOf<MonaghanPair>>(nu, volume, eta2);
-  if (name == "morris") return std::make_unique<ViscousTermOf<MorrisPair>>(nu, volume, eta2);
-  throw std::invalid_argument("unknown viscous term '" + name + "'");
+std::unique_ptr<ViscousTerm> make_viscous_term(ViscousForm form, double nu, double eta2_factor) {
+  switch (form) {
+    case ViscousForm::morris: return std::make_unique<ViscousTermOf<MorrisPair>>(nu, eta2_factor);
+    case ViscousForm::monaghan: break;
+  }
+  return std::make_unique<ViscousTermOf<MonaghanPair>>(nu, eta2_factor);
 }
 
 }  // namespace isph

@@ -13,29 +13,29 @@ namespace {
 class NoShifting final : public ParticleShifting {
 public:
   bool moves_particles() const override { return false; }
-  void shift(const NeighbourList&, const DomainBox&, double, double, double, ParticleStore&) override {}
+  void shift(const NeighbourList&, const DomainBox&, double, double, ParticleStore&) override {}
 };
 
 // What every shifting law shares: a displacement dr_a per fluid particle (the law), then the
 // velocity carried to the shifted position, u_a += (dr_a . grad) u_a with
-// grad u = sum_b V u_ba grad_a W_ab (Xu et al. 2009 Eq. 24), then the move.
-class ShiftingLaw : public ParticleShifting {
+// grad u = sum_b V_b u_ba grad_a W_ab (Xu et al. 2009 Eq. 24), then the move.
+class DisplacementShifting : public ParticleShifting {
 public:
   void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-             double volume, ParticleStore& s) final {
+             ParticleStore& s) final {
     const std::size_t n = list.rows();
     shift_x_.assign(n, 0.0);
     shift_y_.assign(n, 0.0);
     velocity_x_.resize(n);
     velocity_y_.resize(n);
-    displacement(list, box, max_speed, dt, volume, s);
+    displacement(list, box, max_speed, dt, s);
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       if (s.kind[a] != Kind::fluid) continue;
       double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
-        const double wx = volume * list.F[k] * list.dx[k], wy = volume * list.F[k] * list.dy[k];
+        const double wx = s.volume[b] * list.F[k] * list.dx[k], wy = s.volume[b] * list.F[k] * list.dy[k];
         dudx += (s.u[b] - s.u[a]) * wx;
         dudy += (s.u[b] - s.u[a]) * wy;
         dvdx += (s.v[b] - s.v[a]) * wx;
@@ -57,7 +57,7 @@ public:
 protected:
   /// Fills shift_x_, shift_y_ for the fluid rows of `list` (positions as moved this step).
   virtual void displacement(const NeighbourList& list, const DomainBox& box, double max_speed,
-                            double dt, double volume, const ParticleStore& s) = 0;
+                            double dt, const ParticleStore& s) = 0;
   std::vector<double> shift_x_, shift_y_;
 
 private:
@@ -66,13 +66,13 @@ private:
 
 // Xu, Stansby & Laurence (2009) Eq. 23: dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,
 // alpha = max|u| dt, rbar_a the mean neighbour distance. Distances from the moved positions.
-class XuShifting final : public ShiftingLaw {
+class XuShifting final : public DisplacementShifting {
 public:
   explicit XuShifting(double c) : c_(c) {}
 
 private:
   void displacement(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-                    double, const ParticleStore& s) override {
+                    const ParticleStore& s) override {
     const std::size_t n = list.rows();
     const double alpha = max_speed * dt;
 #pragma omp parallel for schedule(static)
@@ -106,57 +106,61 @@ private:
 };
 
 // Fickian shifting of Lind, Xu, Stansby & Rogers (2012): particles diffuse down the gradient
-// of the particle concentration C_a = sum_b V W_ab, dr_a = -D grad C_a with
-// grad C_a = sum_b V (1 + R (W_ab / W(dr))^n) grad_a W_ab (R = 0.2, n = 4: their
-// anti-clumping term), and the velocity-scaled coefficient D = A h |u_a| dt (Skillen et al.
-// 2013), so the shift is a fraction of the distance a particle travels in the step. Wall
-// particles are neighbours with full weight: the dummy layers complete the support at a wall,
-// so C has no wall deficit and fluid is not drawn into (or pushed off) the wall. Pairs and
-// kernel weights from this step's list, i.e. from the positions before the move.
+// of the particle concentration C_a = sum_b V_b W_ab, dr_a = -D grad C_a with
+// grad C_a = sum_b V_b (1 + R (W_ab / W(dr_ab))^n) grad_a W_ab (R = 0.2, n = 4: their
+// anti-clumping term; dr_ab = h_ab / h_over_dr, the pair's spacing), and the velocity-scaled
+// coefficient D = A h_a |u_a| dt (Skillen et al. 2013), so the shift is a fraction of the
+// distance a particle travels in the step. Wall particles are neighbours with full weight: the
+// dummy layers complete the support at a wall, so C has no wall deficit and fluid is not drawn
+// into (or pushed off) the wall. Pairs and kernel weights from this step's list, i.e. from the
+// positions before the move.
 template <class K>
-class FickianShifting final : public ShiftingLaw {
+class FickianShifting final : public DisplacementShifting {
 public:
-  FickianShifting(double a, double h, double dr) : a_(a), kernel_{h}, w_dr_(kernel_.W(dr)) {}
+  FickianShifting(double a, double h_over_dr) : a_(a), f_dr_(K::f(1.0 / h_over_dr)) {}
 
 private:
-  void displacement(const NeighbourList& list, const DomainBox&, double, double dt, double volume,
+  void displacement(const NeighbourList& list, const DomainBox&, double, double dt,
                     const ParticleStore& s) override {
     constexpr double R = 0.2;
     const std::size_t n = list.rows();
-    const double h = kernel_.h;
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       if (s.kind[a] != Kind::fluid) continue;
       double gx = 0, gy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-        const double ratio = kernel_.W(std::sqrt(list.r2[k])) / w_dr_;
+        const std::int32_t b = list.index[k];
+        // W_ab / W(dr_ab) at the same h_ab: the ratio of the kernel's shape function.
+        const double h_ab = pair_smoothing_length(s.h[a], s.h[b]);
+        const double ratio = K::f(std::sqrt(list.r2[k]) / h_ab) / f_dr_;
         const double ratio2 = ratio * ratio;
-        const double w = volume * (1 + R * ratio2 * ratio2) * list.F[k];
+        const double w = s.volume[b] * (1 + R * ratio2 * ratio2) * list.F[k];
         gx += w * list.dx[k];
         gy += w * list.dy[k];
       }
-      const double D = a_ * h * std::sqrt(s.u[a] * s.u[a] + s.v[a] * s.v[a]) * dt;
+      const double D = a_ * s.h[a] * std::sqrt(s.u[a] * s.u[a] + s.v[a] * s.v[a]) * dt;
       shift_x_[a] = -D * gx;
       shift_y_[a] = -D * gy;
     }
   }
 
   double a_;
-  ScaledKernel<K> kernel_;
-  double w_dr_;
+  double f_dr_;  // the shape function at one spacing, f(dr / h)
 };
 
 }  // namespace
 
 std::unique_ptr<ParticleShifting> make_shifting(const ShiftingChoice& c) {
-  if (c.law == "none") return std::make_unique<NoShifting>();
-  if (c.law == "xu2009") return std::make_unique<XuShifting>(c.xu_coefficient);
-  if (c.law == "lind2012")
-    return with_kernel(c.kernel, c.h, [&](auto kernel) -> std::unique_ptr<ParticleShifting> {
-      using K = typename decltype(kernel)::kernel_type;
-      return std::make_unique<FickianShifting<K>>(c.fickian_coefficient, c.h, c.dr);
-    });
-  throw std::invalid_argument("unknown shifting '" + c.law + "'");
+  switch (c.law) {
+    case ShiftingLaw::xu2009: return std::make_unique<XuShifting>(c.xu_coefficient);
+    case ShiftingLaw::lind2012:
+      return Kernel(c.kernel).visit(1.0, [&](auto kernel) -> std::unique_ptr<ParticleShifting> {
+        using K = typename decltype(kernel)::kernel_type;
+        return std::make_unique<FickianShifting<K>>(c.fickian_coefficient, c.h_over_dr);
+      });
+    case ShiftingLaw::none: break;
+  }
+  return std::make_unique<NoShifting>();
 }
 
 }  // namespace isph

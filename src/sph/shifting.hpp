@@ -12,8 +12,8 @@
 // Wall particles are neighbours but are not shifted, so they also push fluid off the walls.
 #pragma once
 #include <memory>
-#include <string>
 
+#include "input/options.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
 
@@ -27,16 +27,16 @@ public:
   /// Shifts the fluid particles with a row in `list` (positions already moved this step, ghosts'
   /// too; pairs from this step's list).
   virtual void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-                     double volume, ParticleStore& particles) = 0;
+                     ParticleStore& particles) = 0;
 };
 
 /// Which law and its constants (scheme group of the namelist).
 struct ShiftingChoice {
-  std::string law = "none";        // 'none' (the paper), 'xu2009' or 'lind2012'
+  ShiftingLaw law = ShiftingLaw::none;
   double xu_coefficient = 0.04;    // C of Xu et al. (2009) Eq. 23
-  double fickian_coefficient = 6;  // A in D = A h |u| dt (Fickian law)
-  std::string kernel = "quintic";  // the run's kernel, h [length] and dr [length] (Fickian law)
-  double h = 1, dr = 1;
+  double fickian_coefficient = 6;  // A in D = A h_a |u| dt (Fickian law)
+  KernelType kernel = KernelType::quintic;  // the run's kernel (Fickian law)
+  double h_over_dr = 1.3;          // h over the local spacing (Fickian law's W(dr))
 };
 std::unique_ptr<ParticleShifting> make_shifting(const ShiftingChoice& choice);
 

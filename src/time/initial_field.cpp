@@ -77,11 +77,11 @@ InitialField interpolate_initial_field(const std::string& path, const Parameters
   } catch (const std::runtime_error& e) {
     mismatch(std::string("not a restart file (") + e.what() + ")");
   }
-  const ParticleStore& s = source.particles;
+  ParticleStore& s = source.particles;
   InitialField field;
   field.source = path;
-  field.source_time = source.time;
-  field.body_force = source.body_force;
+  field.source_time = source.step_state.time;
+  field.body_force = source.step_state.body_force;
   field.source_dr = source_spacing(mismatch, s, channel, params.domain_length());
   check_body(mismatch, s, channel, 0.25 * std::min(field.source_dr, params.geometry.dr));
 
@@ -95,9 +95,10 @@ InitialField interpolate_initial_field(const std::string& path, const Parameters
     X.push_back(target.x[a]);
     Y.push_back(target.y[a]);
   }
-  const PointValues values =
-      interpolate_fluid(s, channel.box, params.scheme.kernel, params.scheme.h_over_dr * field.source_dr,
-                        field.source_dr * field.source_dr, Interpolation::mls, X, Y);
+  // The source's particles interpolate with this case's kernel and h over their own spacing
+  // (sqrt V_b, exact for a square lattice cell).
+  for (std::size_t b = 0; b < s.size(); ++b) s.h[b] = params.scheme.h_over_dr * std::sqrt(s.volume[b]);
+  const PointValues values = interpolate_fluid(s, channel.box, params.scheme.kernel, Interpolation::mls, X, Y);
   for (std::size_t k = 0; k < fluid.size(); ++k) {
     if (!values.valid[k]) {
       ++field.at_rest;  // next to a wall where the source has no fluid: the wall's velocity

@@ -1,9 +1,19 @@
 // A short cylinder run in a shortened channel: conservation of mass and flow rate, no fluid in
-// the walls, a finite drag of the right size, near-zero lift (the case is mirror symmetric),
-// and drag independent of the free pressure level.
+// the walls, the time-averaged drag and lift against a stored baseline, and drag independent of
+// the free pressure level.
+//
+// The baseline (tests/regression/baselines/cylinder_short.txt) holds the mean Cd and Cl over
+// steps 150-200 as this code computed them. Any change of the numerics moves them by more than
+// the tolerance below; a change that is meant to do so regenerates the file on purpose with
+//   ISPH_UPDATE_BASELINES=1 build/tests/isph_tests --gtest_filter=Cylinder.*
+// and says why in its commit.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <string>
 
 #include "diagnostics/forces.hpp"
 #include "input/parameters.hpp"
@@ -14,8 +24,7 @@ using namespace isph;
 namespace {
 // The shipped circle case (input/circle_re20.nml) in a channel shortened to L_D = 7.
 Parameters short_cylinder(const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> o = {"geometry.downstream_length=7",
-                                "output.directory=/tmp/isph_test_cylinder"};
+  std::vector<std::string> o = {"geometry.downstream_length=7"};
   o.insert(o.end(), extra.begin(), extra.end());
   return load_parameters(ISPH_SOURCE_DIR "/input/circle_re20.nml", o);
 }
@@ -47,12 +56,22 @@ TEST(Cylinder, ShortRunConservesMassAndFlowRateAndKeepsFluidOutOfWalls) {
     ASSERT_GT(std::hypot(s.x[a], s.y[a]), 0.5);
   }
   const double cd = cd_sum / samples, cl = cl_sum / samples;
-  EXPECT_TRUE(std::isfinite(cd));
-  // Developing flow at t ~ 2-3 in a blocked (D/H = 0.2) channel: the converged steady drag of
-  // this geometry is 4.64, the paper's ISPH 3.99; a sign or scale error lands far outside.
-  EXPECT_GT(cd, 3.0);
-  EXPECT_LT(cd, 8.0);
-  EXPECT_LT(std::fabs(cl), 0.1 * cd);
+  ASSERT_TRUE(std::isfinite(cd));
+  const std::string baseline = ISPH_SOURCE_DIR "/tests/regression/baselines/cylinder_short.txt";
+  if (std::getenv("ISPH_UPDATE_BASELINES")) {
+    std::ofstream out(baseline);
+    out << std::setprecision(17) << "cd_mean = " << cd << "\ncl_mean = " << cl << "\n";
+    GTEST_SKIP() << "wrote " << baseline;
+  }
+  std::ifstream in(baseline);
+  ASSERT_TRUE(in) << "no baseline " << baseline;
+  std::string key, equals;
+  double cd_base = 0, cl_base = 0;
+  in >> key >> equals >> cd_base >> key >> equals >> cl_base;
+  // Round-off of a different compiler or thread count stays below 1e-9 over these 200 steps
+  // (sums are thread-count independent); 1e-7 of Cd catches any change of the scheme.
+  EXPECT_NEAR(cd, cd_base, 1e-7 * std::fabs(cd_base));
+  EXPECT_NEAR(cl, cl_base, 1e-7 * std::fabs(cd_base));
 }
 
 TEST(Cylinder, DragDoesNotDependOnThePressureLevel) {

@@ -1,7 +1,11 @@
 // A run continued from a restart file reproduces the uninterrupted run bit for bit.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
+#include <string>
 #include <map>
 
 #include "io/hdf5_io.hpp"
@@ -25,7 +29,9 @@ TEST(Restart, ContinuedRunMatchesUninterruptedRun) {
 
   Simulation first(p, MPI_COMM_WORLD);
   for (int i = 0; i < 17; ++i) ASSERT_FALSE(first.step().has_value());
-  const std::string path = "/tmp/isph_test_restart.h5";
+  // A file of this process's own: tests may run in parallel (ctest -j).
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("isph_test_restart." + std::to_string(::getpid()) + ".h5")).string();
   write_restart(path, first.checkpoint());
   auto with_restart = base;
   with_restart.push_back("restart.file=" + path);

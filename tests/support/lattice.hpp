@@ -1,5 +1,6 @@
 // Test fixtures: regular lattices of particles and their neighbour lists.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -17,7 +18,7 @@ struct PeriodicLattice {
   NeighbourList list;
   double dr, h;
 
-  PeriodicLattice(int n, double h_over_dr, const std::string& kernel = "quintic") {
+  PeriodicLattice(int n, double h_over_dr, KernelType kernel = KernelType::quintic) {
     dr = 1.0 / n;
     h = h_over_dr * dr;
     box.x_min = 0;
@@ -28,21 +29,25 @@ struct PeriodicLattice {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
         particles.push_back((i + 0.5) * dr, (j + 0.5) * dr, Kind::fluid, Wall::none, -1, 0, 0);
+    std::fill(particles.h.begin(), particles.h.end(), h);
+    std::fill(particles.volume.begin(), particles.volume.end(), dr * dr);
+    std::fill(particles.mass.begin(), particles.mass.end(), dr * dr);  // rho = 1
     particles.refresh_owner_indices();
     rebuild_neighbours(kernel);
   }
   /// After the particles were moved or re-ordered.
-  void rebuild_neighbours(const std::string& kernel = "quintic") {
-    with_kernel(kernel, h, [&](auto k) {
+  void rebuild_neighbours(KernelType kernel = KernelType::quintic) {
+    Kernel(kernel).visit(h, [&](auto k) {
       CellList cells(box, k.radius());
       cells.bin(particles.x, particles.y);
-      build_neighbour_list(cells, box, particles.x, particles.y, k.radius(), list);
-      fill_kernel_gradients(k, list);
+      build_neighbour_list(cells, box, particles.x, particles.y, particles.h,
+                           Kernel(kernel).support_over_h(), list);
+      fill_kernel_gradients(k, particles.h, list);
     });
   }
   /// Moves every particle by up to `fraction` dr in x and y (uniform, seeded), wrapped into
   /// the box, and rebuilds the neighbour list: the disorder of a wake.
-  void jitter(double fraction, unsigned seed, const std::string& kernel = "quintic") {
+  void jitter(double fraction, unsigned seed, KernelType kernel = KernelType::quintic) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> d(-fraction * dr, fraction * dr);
     for (std::size_t a = 0; a < size(); ++a) {

@@ -32,7 +32,7 @@ void compare_with_brute_force(bool periodic_y) {
   CellList cells(box, radius);
   cells.bin(x, y);
   NeighbourList list;
-  build_neighbour_list(cells, box, x, y, radius, list);
+  build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, list);
   std::size_t wrapped = 0;
   for (std::size_t a = 0; a < x.size(); ++a) {
     std::set<int> expected, found;
@@ -79,20 +79,20 @@ TEST(CellList, SameListForAnyThreadCountAndForAPrefixOfRows) {
   const int threads_before = omp_get_max_threads();
   omp_set_num_threads(1);
   NeighbourList reference;
-  build_neighbour_list(cells, box, x, y, radius, reference);
+  build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, reference);
   ASSERT_GT(reference.index.size(), 20000u);
   for (int threads : {2, 3, 1}) {
     omp_set_num_threads(threads);
     NeighbourList list;
-    build_neighbour_list(cells, box, x, y, radius, list);
-    build_neighbour_list(cells, box, x, y, radius, list);  // into a list of the right size
+    build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, list);
+    build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, list);  // into a list of the right size
     EXPECT_EQ(list.offset, reference.offset) << threads << " threads";
     EXPECT_EQ(list.index, reference.index) << threads << " threads";
     EXPECT_EQ(list.dx, reference.dx) << threads << " threads";
     EXPECT_EQ(list.r2, reference.r2) << threads << " threads";
     EXPECT_EQ(list.F.size(), list.index.size());
     NeighbourList prefix;
-    build_neighbour_list(cells, box, x, y, radius, prefix, 777);
+    build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, prefix, 777);
     ASSERT_EQ(prefix.rows(), 777u);
     EXPECT_TRUE(std::equal(prefix.index.begin(), prefix.index.end(), reference.index.begin()));
     EXPECT_EQ(static_cast<std::int64_t>(prefix.index.size()), reference.offset[777]);

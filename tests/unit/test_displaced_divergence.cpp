@@ -35,8 +35,8 @@ void periodic_velocity(const ParticleStore& s, std::vector<double>& u, std::vect
 std::vector<double> displaced(const isph::test::PeriodicLattice& P, const std::vector<double>& u,
                               const std::vector<double>& v, double shift, bool renormalise) {
   std::vector<double> div;
-  with_kernel("quintic", P.h, [&](auto k) {
-    displaced_velocity_divergence(k, P.list, u, v, shift, P.dr * P.dr, renormalise, div);
+  Kernel(KernelType::quintic).visit(P.h, [&](auto k) {
+    displaced_velocity_divergence(k, P.list, u, v, shift, P.particles.volume, P.particles.h, renormalise, div);
   });
   return div;
 }
@@ -54,9 +54,9 @@ TEST(DisplacedDivergence, NoShiftIsEquation11) {
   std::vector<double> u, v, plain, corrected;
   periodic_velocity(P.particles, u, v);
   Renormalisation L;
-  compute_renormalisation(P.list, P.dr * P.dr, L);
-  velocity_divergence(P.list, u, v, P.dr * P.dr, plain);
-  velocity_divergence(P.list, u, v, P.dr * P.dr, corrected, &L);
+  compute_renormalisation(P.list, P.particles.volume, L);
+  velocity_divergence(P.list, u, v, P.particles.volume, plain);
+  velocity_divergence(P.list, u, v, P.particles.volume, corrected, &L);
   EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, false), plain), 1e-10);
   EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, true), corrected), 1e-10);
 }
@@ -75,10 +75,10 @@ TEST(DisplacedDivergence, IsEquation11OnTheMovedParticles) {
   }
   P.rebuild_neighbours();
   Renormalisation L;
-  compute_renormalisation(P.list, P.dr * P.dr, L);
+  compute_renormalisation(P.list, P.particles.volume, L);
   std::vector<double> moved, moved_plain;
-  velocity_divergence(P.list, u, v, P.dr * P.dr, moved, &L);
-  velocity_divergence(P.list, u, v, P.dr * P.dr, moved_plain);
+  velocity_divergence(P.list, u, v, P.particles.volume, moved, &L);
+  velocity_divergence(P.list, u, v, P.particles.volume, moved_plain);
   // Equal but for pairs that enter the support during the move, at its edge (quintic:
   // grad W ~ (3 - q)^4 there; they make 1-3e-4 of the change here).
   const double change = worst_difference(forward, backward);

@@ -56,7 +56,7 @@ TEST(Geometry, CircleChannel) { check_channel("circle"); }
 TEST(Geometry, SquareChannel) { check_channel("square"); }
 
 TEST(Geometry, SquareEdgesIncludeTheCorners) {
-  auto square = make_body("square", 1.0);
+  auto square = make_body(BodyShape::square, 1.0);
   int corners = 0;
   for (const auto& e : square->edge_points(0.1))
     if (std::fabs(std::fabs(e.x) - 0.5) < 1e-12 && std::fabs(std::fabs(e.y) - 0.5) < 1e-12) {
@@ -69,7 +69,7 @@ TEST(Geometry, SquareEdgesIncludeTheCorners) {
 }
 
 TEST(Geometry, CircleRingsHaveStagnationPointsOnTheCentreline) {
-  auto circle = make_body("circle", 1.0);
+  auto circle = make_body(BodyShape::circle, 1.0);
   bool front = false, rear = false;
   for (const auto& e : circle->edge_points(0.1)) {
     front = front || (std::fabs(e.x + 0.5) < 1e-12 && std::fabs(e.y) < 1e-12);

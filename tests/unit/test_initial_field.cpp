@@ -2,6 +2,10 @@
 // carried onto a finer lattice of the same channel, and a file of another channel or body is
 // refused as an input error naming time.initial_velocity_file.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
 
 #include <cmath>
 #include <cstdio>
@@ -46,9 +50,10 @@ std::string write_coarse_state(const std::string& name, std::vector<std::string>
     s.v[a] = fluid ? v_field(s.y[a]) : 0.0;
     s.p[a] = fluid ? 2.0 * s.y[a] : 0.0;
   }
-  st.time = 12.5;
-  st.body_force = 0.0123;
-  const std::string path = "/tmp/isph_test_initial_" + name + ".h5";
+  st.step_state.time = 12.5;
+  st.step_state.body_force = 0.0123;
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("isph_test_initial_" + name + "." + std::to_string(::getpid()) + ".h5")).string();
   write_restart(path, st);
   return path;
 }
@@ -127,7 +132,8 @@ TEST(InitialField, AFileOfAnotherChannelOrBodyIsAnInputError) {
   }
   std::remove(source.c_str());
 
-  const std::string text = "/tmp/isph_test_initial_not_hdf5.h5";
+  const std::string text = (std::filesystem::temp_directory_path() /
+                            ("isph_test_initial_not_hdf5." + std::to_string(::getpid()) + ".h5")).string();
   std::ofstream(text) << "not a restart file\n";
   EXPECT_NE(rejection(text, {}).find("not a restart file"), std::string::npos);
   std::remove(text.c_str());

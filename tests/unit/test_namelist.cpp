@@ -50,11 +50,11 @@ TEST(Namelist, ResolvesTypedValuesAndOverrides) {
   const auto path = write_case("good", "&geometry\n body = 'square'\n dr = 5d-2\n/\n&steady\n"
                                        " enabled = .false.\n/\n");
   const Parameters p = load_parameters(path, {"time.t_end=5", "scheme.viscous=morris"});
-  EXPECT_EQ(p.geometry.body, "square");
+  EXPECT_EQ(option_name(p.geometry.body), "square");
   EXPECT_DOUBLE_EQ(p.geometry.dr, 0.05);
   EXPECT_FALSE(p.steady.enabled);
   EXPECT_DOUBLE_EQ(p.time.t_end, 5.0);
-  EXPECT_EQ(p.scheme.viscous, "morris");
+  EXPECT_EQ(option_name(p.scheme.viscous), "morris");
   EXPECT_DOUBLE_EQ(p.kinematic_viscosity(), 1.0 / 20.0);
   EXPECT_EQ(p.output.directory, "runs/isph_test_good");
 }
@@ -132,25 +132,25 @@ TEST(Namelist, UnreadableFileIsAnInputError) {
 // parameters.nml records) read back to the same run.
 TEST(Namelist, ModernPresetFillsOnlyKeysTheInputLeavesUnset) {
   const Parameters lee = default_parameters();
-  EXPECT_EQ(lee.scheme.gradient_correction, "none");
-  EXPECT_EQ(lee.scheme.wall_pressure, "copy_normal");
+  EXPECT_EQ(option_name(lee.scheme.gradient_correction), "none");
+  EXPECT_EQ(option_name(lee.scheme.wall_pressure), "copy_normal");
   const Parameters modern = default_parameters({"scheme.scheme=modern"});
-  EXPECT_EQ(modern.scheme.gradient_correction, "renormalised");
-  EXPECT_EQ(modern.scheme.laplacian_correction, "renormalised");
-  EXPECT_EQ(modern.scheme.wall_pressure, "body_force");
-  EXPECT_EQ(modern.scheme.pressure_gradient, "difference");
-  EXPECT_EQ(modern.scheme.shifting, "xu2009");
-  EXPECT_EQ(modern.scheme.divergence_positions, "end");
-  EXPECT_EQ(lee.scheme.divergence_positions, "start");
-  EXPECT_EQ(modern.scheme.dummy_pressure_point, "foot_point");
-  EXPECT_EQ(lee.scheme.dummy_pressure_point, "nearest_edge");
-  EXPECT_EQ(modern.scheme.wall_velocity, "extrapolated");
-  EXPECT_EQ(lee.scheme.wall_velocity, "zero");
+  EXPECT_EQ(option_name(modern.scheme.gradient_correction), "renormalised");
+  EXPECT_EQ(option_name(modern.scheme.laplacian_correction), "renormalised");
+  EXPECT_EQ(option_name(modern.scheme.wall_pressure), "body_force");
+  EXPECT_EQ(option_name(modern.scheme.pressure_gradient), "difference");
+  EXPECT_EQ(option_name(modern.scheme.shifting), "xu2009");
+  EXPECT_EQ(option_name(modern.scheme.divergence_positions), "end");
+  EXPECT_EQ(option_name(lee.scheme.divergence_positions), "start");
+  EXPECT_EQ(option_name(modern.scheme.dummy_pressure_point), "foot_point");
+  EXPECT_EQ(option_name(lee.scheme.dummy_pressure_point), "nearest_edge");
+  EXPECT_EQ(option_name(modern.scheme.wall_velocity), "extrapolated");
+  EXPECT_EQ(option_name(lee.scheme.wall_velocity), "zero");
   const auto path = write_case("modern", "&scheme\n scheme = 'modern'\n wall_pressure = 'copy_normal'\n/\n");
   const Parameters mixed = load_parameters(path, {"scheme.laplacian_correction=none"});
-  EXPECT_EQ(mixed.scheme.wall_pressure, "copy_normal");
-  EXPECT_EQ(mixed.scheme.laplacian_correction, "none");
-  EXPECT_EQ(mixed.scheme.gradient_correction, "renormalised");
+  EXPECT_EQ(option_name(mixed.scheme.wall_pressure), "copy_normal");
+  EXPECT_EQ(option_name(mixed.scheme.laplacian_correction), "none");
+  EXPECT_EQ(option_name(mixed.scheme.gradient_correction), "renormalised");
   std::ostringstream out, again;
   write_parameters(out, mixed);
   write_parameters(again, load_parameters(write_case("modern_roundtrip", out.str()), {}));

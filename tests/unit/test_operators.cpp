@@ -46,7 +46,7 @@ TEST(Operators, DivergenceConvergesAtSecondOrder) {
           u[i] = std::sin(k2pi * s.x[i]);
           v[i] = std::sin(k2pi * s.y[i]);
         }
-        velocity_divergence(L.list, u, v, L.dr * L.dr, div);
+        velocity_divergence(L.list, u, v, L.particles.volume, div);
         return max_abs_difference(div, [&](std::size_t i) {
           return k2pi * (std::cos(k2pi * s.x[i]) + std::cos(k2pi * s.y[i]));
         }) / (2 * k2pi);
@@ -68,7 +68,7 @@ TEST_P(PressureGradient, ConvergesAtSecondOrder) {
         for (std::size_t i = 0; i < L.size(); ++i)
           p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
         for (double& value : p) value += 10.0;  // a free level: no effect on either form here
-        pressure_gradient(L.list, p, L.dr * L.dr, 1.0, gx, gy, form);
+        pressure_gradient(L.list, p, L.particles.volume, 1.0, gx, gy, form);
         return std::max(max_abs_difference(gx, [&](std::size_t i) {
                           return k2pi * std::cos(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
                         }),
@@ -89,7 +89,7 @@ double laplacian_error(const PeriodicLattice& L, double eta2_factor) {
   const auto& s = L.particles;
   std::vector<double> p(L.size()), lap;
   for (std::size_t i = 0; i < L.size(); ++i) p[i] = std::sin(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
-  scalar_laplacian(L.list, p, L.dr * L.dr, 1.0, eta2_factor * L.h * L.h, lap);
+  scalar_laplacian(L.list, p, L.particles.volume, L.particles.h, 1.0, eta2_factor, lap);
   return max_abs_difference(lap, [&](std::size_t i) { return -2 * k2pi * k2pi * p[i]; }) /
          (2 * k2pi * k2pi);
 }
@@ -110,16 +110,16 @@ TEST(Operators, PpeLaplacianConvergesAtSecondOrder) {
 
 namespace {
 // nu lap u for the divergence-free field u = (sin kx cos ky, -cos kx sin ky): -2 k^2 nu u.
-double viscous_error(const PeriodicLattice& L, const std::string& form, double eta2_factor = 0.01) {
+double viscous_error(const PeriodicLattice& L, ViscousForm form, double eta2_factor = 0.01) {
   const auto& s = L.particles;
   const double nu = 0.05;
-  auto term = make_viscous_term(form, nu, L.dr * L.dr, eta2_factor * L.h * L.h);
+  auto term = make_viscous_term(form, nu, eta2_factor);
   std::vector<double> u(L.size()), v(L.size()), ax, ay;
   for (std::size_t i = 0; i < L.size(); ++i) {
     u[i] = std::sin(k2pi * s.x[i]) * std::cos(k2pi * s.y[i]);
     v[i] = -std::cos(k2pi * s.x[i]) * std::sin(k2pi * s.y[i]);
   }
-  term->accelerations(L.list, s.kind, u, v, ax, ay);
+  term->accelerations(L.list, s, u, v, ax, ay);
   const double scale = 2 * k2pi * k2pi * nu;
   return std::max(max_abs_difference(ax, [&](std::size_t i) { return -scale * u[i]; }),
                   max_abs_difference(ay, [&](std::size_t i) { return -scale * v[i]; })) / scale;
@@ -132,11 +132,11 @@ double viscous_error(const PeriodicLattice& L, const std::string& form, double e
 TEST(Operators, MonaghanViscousTermConverges) {
   double e_fine = 0;
   const double order = observed_order(
-      [](const PeriodicLattice& L) { return viscous_error(L, "monaghan"); }, &e_fine, 40, 2.0);
+      [](const PeriodicLattice& L) { return viscous_error(L, ViscousForm::monaghan); }, &e_fine, 40, 2.0);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.005);
-  const double e40 = viscous_error(PeriodicLattice(40, 1.3), "monaghan");
-  const double e80 = viscous_error(PeriodicLattice(80, 1.3), "monaghan");
+  const double e40 = viscous_error(PeriodicLattice(40, 1.3), ViscousForm::monaghan);
+  const double e80 = viscous_error(PeriodicLattice(80, 1.3), ViscousForm::monaghan);
   std::printf("Monaghan viscous term at h = 1.3 dr: relative error %.4f (n = 40), %.4f (n = 80)\n",
               e40, e80);
   EXPECT_LT(e80, 0.06);
@@ -146,7 +146,7 @@ TEST(Operators, MonaghanViscousTermConverges) {
 TEST(Operators, MorrisViscousTermConverges) {
   double e_fine = 0;
   const double order = observed_order(
-      [](const PeriodicLattice& L) { return viscous_error(L, "morris", 1e-10); }, &e_fine);
+      [](const PeriodicLattice& L) { return viscous_error(L, ViscousForm::morris, 1e-10); }, &e_fine);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.02);
 }
@@ -154,12 +154,12 @@ TEST(Operators, MorrisViscousTermConverges) {
 TEST(Operators, PairForcesAreAntisymmetric) {
   // The viscous pair term must change sign when a and b swap, so the forces on the body are
   // minus those on the fluid.
-  for (const char* form : {"monaghan", "morris"}) {
-    auto term = make_viscous_term(form, 0.1, 0.01, 1e-4);
+  for (ViscousForm form : {ViscousForm::monaghan, ViscousForm::morris}) {
+    auto term = make_viscous_term(form, 0.1, 0.01);
     double ax = 0, ay = 0, bx = 0, by = 0;
-    term->pair(0.3, -0.2, 0.05, 0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, ax, ay);
-    term->pair(-0.3, 0.2, -0.05, -0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, bx, by);
-    EXPECT_DOUBLE_EQ(ax, -bx) << form;
-    EXPECT_DOUBLE_EQ(ay, -by) << form;
+    term->pair(0.3, -0.2, 0.05, 0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, 0.01, 0.1, ax, ay);
+    term->pair(-0.3, 0.2, -0.05, -0.02, 0.05 * 0.05 + 0.02 * 0.02, -3.0, 0.01, 0.1, bx, by);
+    EXPECT_DOUBLE_EQ(ax, -bx) << option_name(form);
+    EXPECT_DOUBLE_EQ(ay, -by) << option_name(form);
   }
 }

@@ -24,7 +24,7 @@ double manufactured_error(int n, int* iterations) {
     divergence[i] = -2 * k * k * std::sin(k * s.x[i]) * std::sin(k * s.y[i]);
   PressureSystem sys;
   number_unknowns(s, s.size(), true, MPI_COMM_WORLD, sys);
-  assemble_pressure_system(L.list, s, divergence, offsets, dt, L.dr * L.dr, 1.0, 1e-10 * L.h * L.h,
+  assemble_pressure_system(L.list, s, divergence, offsets, dt, 1.0, 1e-10,
                            reference, sys);
   PpeParams prm = default_parameters().ppe;
   prm.tolerance = 1e-10;
@@ -76,12 +76,12 @@ TEST(PressureSolve, ReusedHierarchySolvesAMovedArrangement) {
   prm.amg_rebuild_factor = 100;  // only the step count may force a rebuild here
   PressureSolver reused(MPI_COMM_WORLD, prm);
   const std::vector<double> no_offsets(L.size(), 0.0);
-  const double eta2 = 1e-10 * L.h * L.h, volume = L.dr * L.dr;
+  const double eta2_factor = 1e-10;
   PressureSystem sys;
   EXPECT_TRUE(reused.rebuild_due(L.size()));
   number_unknowns(L.particles, L.size(), true, MPI_COMM_WORLD, sys);
-  assemble_pressure_system(L.list, L.particles, source(L.particles), no_offsets, 1.0, volume, 1.0,
-                           eta2, 0, sys);
+  assemble_pressure_system(L.list, L.particles, source(L.particles), no_offsets, 1.0, 1.0,
+                           eta2_factor, 0, sys);
   std::vector<double> p(sys.rows(), 0.0);
   const SolveStats first = reused.solve(sys, p);
   ASSERT_TRUE(first.converged);
@@ -99,7 +99,7 @@ TEST(PressureSolve, ReusedHierarchySolvesAMovedArrangement) {
   L.rebuild_neighbours();
   EXPECT_FALSE(reused.rebuild_due(L.size()));
   number_unknowns(s, s.size(), false, MPI_COMM_WORLD, sys);
-  assemble_pressure_system(L.list, s, source(s), no_offsets, 1.0, volume, 1.0, eta2, 0, sys);
+  assemble_pressure_system(L.list, s, source(s), no_offsets, 1.0, 1.0, eta2_factor, 0, sys);
   EXPECT_EQ(sys.row_particle[0], static_cast<std::int32_t>(s.size() - 1));  // id 0 keeps row 0
   const SolveStats second = reused.solve(sys, p);
   ASSERT_TRUE(second.converged);

@@ -15,9 +15,8 @@ using isph::test::PeriodicLattice;
 namespace {
 QualityTotals measure(PeriodicLattice& L) {
   std::vector<double> div;
-  velocity_divergence(L.list, L.particles.u, L.particles.v, L.dr * L.dr, div);
-  const ScaledKernel<QuinticSpline> k{L.h};
-  return measure_quality(L.list, L.particles, div, L.dr * L.dr, k.W(0), [&](double r) { return k.W(r); });
+  velocity_divergence(L.list, L.particles.u, L.particles.v, L.particles.volume, div);
+  return measure_quality(L.list, L.particles, div, [](double r, double h) { return ScaledKernel<QuinticSpline>{h}.W(r); });
 }
 }  // namespace
 

@@ -29,7 +29,7 @@ PeriodicLattice jittered(int n, double (*field)(double, double), double jitter =
   return L;
 }
 
-SamplingParams params(const std::string& interpolation, double window = 0) {
+SamplingParams params(Interpolation interpolation, double window = 0) {
   SamplingParams p = default_parameters().sampling;
   p.interval = 1;
   p.average_window = window;
@@ -40,10 +40,10 @@ SamplingParams params(const std::string& interpolation, double window = 0) {
 // Largest error of the interpolated u, v, p over nodes in the middle of the unit square (away
 // from the periodic seam, across which a non-periodic field jumps); with `rms` the root mean
 // square instead (the disorder makes the largest error a noisy measure of the order).
-double worst_error(const PeriodicLattice& L, const std::string& how, double (*field)(double, double),
+double worst_error(const PeriodicLattice& L, Interpolation how, double (*field)(double, double),
                    bool rms = false) {
-  FieldSampler sampler(params(how), L.box, make_sampling_grid(0.02, 0.3, 0.7, 0.3, 0.7), "quintic",
-                       L.h, L.dr * L.dr);
+  FieldSampler sampler(params(how), L.box, make_sampling_grid(0.02, 0.3, 0.7, 0.3, 0.7),
+                       KernelType::quintic);
   const AveragedFields f = sampler.interpolate(L.particles);
   const SamplingGrid& g = sampler.grid();
   double worst = 0, squares = 0;
@@ -74,26 +74,26 @@ TEST(FieldSampler, GridHasNodesOnTheCentrelineAndTheBodyCentre) {
 
 TEST(FieldSampler, MlsReproducesALinearFieldExactly) {
   const PeriodicLattice L = jittered(30, linear);
-  EXPECT_LT(worst_error(L, "mls", linear), 1e-10);
+  EXPECT_LT(worst_error(L, Interpolation::mls, linear), 1e-10);
   // Shepard weights alone are not linear-exact on a disordered arrangement.
-  EXPECT_GT(worst_error(L, "shepard", linear), 1e-4);
+  EXPECT_GT(worst_error(L, Interpolation::shepard, linear), 1e-4);
 }
 
 TEST(FieldSampler, ShepardReproducesAConstantExactly) {
-  EXPECT_LT(worst_error(jittered(30, constant), "shepard", constant), 1e-12);
+  EXPECT_LT(worst_error(jittered(30, constant), Interpolation::shepard, constant), 1e-12);
 }
 
 TEST(FieldSampler, MlsConvergesAtSecondOrderForAQuadraticField) {
   // On the lattice the order is clean; on a disordered arrangement the error constant depends
   // on the arrangement, so there the test bounds error / dr^2 at every resolution.
-  const double coarse = worst_error(jittered(20, quadratic, 0), "mls", quadratic, true);
-  const double fine = worst_error(jittered(40, quadratic, 0), "mls", quadratic, true);
+  const double coarse = worst_error(jittered(20, quadratic, 0), Interpolation::mls, quadratic, true);
+  const double fine = worst_error(jittered(40, quadratic, 0), Interpolation::mls, quadratic, true);
   std::printf("MLS quadratic on the lattice: rms error %.3e (dr = 1/20), %.3e (dr = 1/40), order %.2f\n",
               coarse, fine, std::log2(coarse / fine));
   EXPECT_NEAR(std::log2(coarse / fine), 2.0, 0.2);
   for (int n : {20, 40, 80}) {
     const double dr = 1.0 / n;
-    const double e = worst_error(jittered(n, quadratic), "mls", quadratic, true);
+    const double e = worst_error(jittered(n, quadratic), Interpolation::mls, quadratic, true);
     std::printf("MLS quadratic, 0.2 dr disorder, dr = 1/%d: rms error %.3e = %.3f dr^2\n", n, e, e / (dr * dr));
     EXPECT_LT(e / (dr * dr), 0.1);
   }
@@ -102,8 +102,8 @@ TEST(FieldSampler, MlsConvergesAtSecondOrderForAQuadraticField) {
 TEST(FieldSampler, AveragesOverTheWindowEndingAtTheLastSample) {
   PeriodicLattice L = jittered(20, constant);
   // window 10: blocks of 1 time unit; samples at t = 0..29 with value t.
-  FieldSampler sampler(params("shepard", 10.0), L.box, make_sampling_grid(0.25, 0.25, 0.75, 0.25, 0.75),
-                       "quintic", L.h, L.dr * L.dr);
+  FieldSampler sampler(params(Interpolation::shepard, 10.0), L.box, make_sampling_grid(0.25, 0.25, 0.75, 0.25, 0.75),
+                       KernelType::quintic);
   for (int t = 0; t < 30; ++t) {
     for (std::size_t i = 0; i < L.size(); ++i) L.particles.u[i] = t;
     ASSERT_TRUE(sampler.due(t));

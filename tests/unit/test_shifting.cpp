@@ -19,7 +19,7 @@ double kernel_sum_spread(const ParticleStore& s, const DomainBox& box, double h)
   CellList cells(box, k.radius());
   cells.bin(s.x, s.y);
   NeighbourList list;
-  build_neighbour_list(cells, box, s.x, s.y, k.radius(), list);
+  build_neighbour_list(cells, box, s.x, s.y, s.h, QuinticSpline::support, list);
   double lo = 1e300, hi = -1e300;
   const double V = 1.0 / s.size();
   for (std::size_t a = 0; a < s.size(); ++a) {
@@ -31,25 +31,24 @@ double kernel_sum_spread(const ParticleStore& s, const DomainBox& box, double h)
   return hi - lo;
 }
 
-std::unique_ptr<ParticleShifting> law(const std::string& name, const PeriodicLattice& L) {
+std::unique_ptr<ParticleShifting> law(ShiftingLaw name, const PeriodicLattice& L) {
   ShiftingChoice c;
   c.law = name;
-  c.h = L.h;
-  c.dr = L.dr;
+  c.h_over_dr = L.h / L.dr;
   return make_shifting(c);
 }
 
-class Laws : public ::testing::TestWithParam<const char*> {};
+class Laws : public ::testing::TestWithParam<ShiftingLaw> {};
 }  // namespace
 
-INSTANTIATE_TEST_SUITE_P(Shifting, Laws, ::testing::Values("xu2009", "lind2012"));
+INSTANTIATE_TEST_SUITE_P(Shifting, Laws, ::testing::Values(ShiftingLaw::xu2009, ShiftingLaw::lind2012));
 
 TEST_P(Laws, PerfectLatticeIsNotShifted) {
   PeriodicLattice L(30, 1.3);
   for (double& u : L.particles.u) u = 1.0;
   const auto x0 = L.particles.x, y0 = L.particles.y;
   auto shifting = law(GetParam(), L);
-  shifting->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
+  shifting->shift(L.list, L.box, 1.0, 0.01, L.particles);
   for (std::size_t a = 0; a < L.size(); ++a) {
     EXPECT_NEAR(L.particles.x[a], x0[a], 1e-12);
     EXPECT_NEAR(L.particles.y[a], y0[a], 1e-12);
@@ -72,9 +71,9 @@ TEST_P(Laws, MakesAPerturbedDistributionMoreUniform) {
     ScaledKernel<QuinticSpline> k{L.h};
     CellList cells(L.box, k.radius());
     cells.bin(s.x, s.y);
-    build_neighbour_list(cells, L.box, s.x, s.y, k.radius(), L.list);
-    fill_kernel_gradients(k, L.list);
-    shifting->shift(L.list, L.box, 1.0, 0.1 * L.h, L.dr * L.dr, s);
+    build_neighbour_list(cells, L.box, s.x, s.y, s.h, QuinticSpline::support, L.list);
+    fill_kernel_gradients(k, s.h, L.list);
+    shifting->shift(L.list, L.box, 1.0, 0.1 * L.h, s);
     for (std::size_t a = 0; a < L.size(); ++a) s.y[a] = L.box.wrap_y(s.y[a]);
   }
   const double after = kernel_sum_spread(s, L.box, L.h);
@@ -86,6 +85,6 @@ TEST(Shifting, NoneLeavesParticlesAlone) {
   PeriodicLattice L(20, 1.3);
   L.particles.x[5] += 0.3 * L.dr;
   const auto x0 = L.particles.x;
-  law("none", L)->shift(L.list, L.box, 1.0, 0.01, L.dr * L.dr, L.particles);
+  law(ShiftingLaw::none, L)->shift(L.list, L.box, 1.0, 0.01, L.particles);
   EXPECT_EQ(L.particles.x, x0);
 }

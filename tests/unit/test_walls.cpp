@@ -25,12 +25,13 @@ struct ChannelWithList {
   explicit ChannelWithList(const std::vector<std::string>& keys)
       : params(default_parameters(keys)), channel(build_channel(params)) {
     auto& s = channel.particles;
-    with_kernel(params.scheme.kernel, params.smoothing_length(), [&](auto k) {
+    Kernel(params.scheme.kernel).visit(params.smoothing_length(), [&](auto k) {
+      using K = typename decltype(k)::kernel_type;
       CellList cells(channel.box, k.radius());
       cells.bin(s.x, s.y);
-      build_neighbour_list(cells, channel.box, s.x, s.y, k.radius(), list);
-      fill_kernel_gradients(k, list);
-      build_wall_stencil(list, s, [&](double r) { return k.W(r); },
+      build_neighbour_list(cells, channel.box, s.x, s.y, s.h, K::support, list);
+      fill_kernel_gradients(k, s.h, list);
+      build_wall_stencil(list, s, [](double r, double h) { return ScaledKernel<K>{h}.W(r); },
                          [&](Wall w, double x, double y) { return channel.distance_to_wall(w, x, y); },
                          stencil);
     });
@@ -39,7 +40,7 @@ struct ChannelWithList {
 
 // Max |viscous acceleration| of the fluid within two supports of the bottom plate for the
 // linear shear u = gamma (y + H/2), v = 0 (exact Laplacian: 0).
-double near_wall_viscous_error(const std::string& wall_velocity, double* wall_mismatch) {
+double near_wall_viscous_error(WallVelocity wall_velocity, double* wall_mismatch) {
   ChannelWithList c({"geometry.body=none", "geometry.channel_height=1", "geometry.upstream_length=0",
                      "geometry.downstream_length=1", "geometry.dr=0.05", "physics.reynolds=10"});
   const auto& s = c.channel.particles;
@@ -55,11 +56,11 @@ double near_wall_viscous_error(const std::string& wall_velocity, double* wall_mi
     if (s.wall[w] != Wall::bottom_plate || c.stencil.weight_sum[i] <= 0) continue;
     *wall_mismatch = std::max(*wall_mismatch, std::fabs(uw[w] - gamma * (s.y[w] + half)));
   }
-  const double dr = c.params.geometry.dr, volume = dr * dr;
+  const double dr = c.params.geometry.dr;
   const double h = c.params.smoothing_length();
-  auto viscous = make_viscous_term("morris", c.params.kinematic_viscosity(), volume, 0.01 * h * h);
+  auto viscous = make_viscous_term(ViscousForm::morris, c.params.kinematic_viscosity(), 0.01);
   std::vector<double> ax, ay;
-  viscous->accelerations(c.list, s.kind, uw, vw, ax, ay);
+  viscous->accelerations(c.list, s, uw, vw, ax, ay);
   double worst = 0;
   for (std::size_t a = 0; a < s.size(); ++a)
     if (s.kind[a] == Kind::fluid && s.y[a] + half < 2 * 3 * h) worst = std::max(worst, std::fabs(ax[a]));
@@ -70,8 +71,8 @@ double near_wall_viscous_error(const std::string& wall_velocity, double* wall_mi
 
 TEST(WallVelocity, MirroredVelocityContinuesALinearShearIntoThePlate) {
   double mismatch = 0, zero_mismatch = 0;
-  const double mirrored = near_wall_viscous_error("extrapolated", &mismatch);
-  const double zero = near_wall_viscous_error("zero", &zero_mismatch);
+  const double mirrored = near_wall_viscous_error(WallVelocity::extrapolated, &mismatch);
+  const double zero = near_wall_viscous_error(WallVelocity::zero, &zero_mismatch);
   std::printf("linear shear at the plate: viscous error %.3g (mirrored wall) vs %.3g (zero wall)\n",
               mirrored, zero);
   EXPECT_LT(mismatch, 1e-12);     // u_w = gamma (y_w + H/2) = -gamma d_w exactly
@@ -90,8 +91,8 @@ TEST(WallPressure, ExtrapolationRowsHoldForTheWallNormalMomentumBalance) {
   options.wall_stencil = &c.stencil;
   options.body_force_x = 0.7;
   options.wall_row_scale = 3.0;
-  const double rho = 1.0, dr = 0.1, h = c.params.smoothing_length();
-  assemble_pressure_system(c.list, s, divergence, offsets, 0.01, dr * dr, rho, 0.01 * h * h, -1,
+  const double rho = 1.0;
+  assemble_pressure_system(c.list, s, divergence, offsets, 0.01, rho, 0.01, -1,
                            sys, options);
   // p = rho F_e x: the pressure whose gradient balances the driving force.
   auto exact = [&](std::int32_t column) { return rho * 0.7 * s.x[sys.row_particle[column]]; };
@@ -124,7 +125,7 @@ double dummy_foot_error(const std::string& point, double* edge_spacing) {
   ParticleStore& s = ch.particles;
   auto linear = [](double x, double y) { return 2.0 * x - 3.0 * y; };
   for (std::size_t a = 0; a < s.size(); ++a) s.p[a] = s.kind[a] == Kind::edge ? linear(s.x[a], s.y[a]) : 0.0;
-  auto rule = make_wall_pressure_rule("copy_normal");
+  auto rule = make_wall_pressure_rule(WallPressure::copy_normal);
   std::vector<double> offset;
   rule->offsets(s, 0.0, 1.0, offset);
   rule->apply(s, offset);
@@ -180,11 +181,11 @@ TEST(WallPressure, PressureRowsEliminateInterpolatedDummiesExactly) {
     s.p[a] = std::sin(s.x[a]) * std::cos(2 * s.y[a]) + 0.3 * s.x[a];  // any smooth field
     divergence[a] = std::cos(s.x[a] + s.y[a]);
   }
-  auto rule = make_wall_pressure_rule("body_force");
+  auto rule = make_wall_pressure_rule(WallPressure::body_force);
   rule->offsets(s, 0.7, 1.0, offset);
   rule->apply(s, offset);
   const double rho = 1.0, dr = 0.1, dt = 0.01, h = c.params.smoothing_length(), eta2 = 0.01 * h * h;
-  assemble_pressure_system(c.list, s, divergence, offset, dt, dr * dr, rho, eta2, -1, sys);
+  assemble_pressure_system(c.list, s, divergence, offset, dt, rho, 0.01, -1, sys);
   int checked = 0, with_partner = 0;
   double worst = 0;
   for (std::size_t r = 0; r < sys.rows(); ++r) {

@@ -1,0 +1,37 @@
+// summary.txt of a finished run (key = value lines, read by postproc/ and run/ scripts) and the
+// closing lines on stdout, from what the run measured.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+#include "diagnostics/forces.hpp"
+#include "diagnostics/steady_state.hpp"
+#include "util/stage_timer.hpp"
+
+namespace isph {
+
+struct RunSummary {
+  std::string end, reason;  // how the run ended (RunEnd's name) and why, in words
+  double t = 0;
+  std::int64_t steps = 0, total_steps = 0;  // this leg's and since t = 0
+  std::size_t fluid = 0, edge = 0, dummy = 0;
+  SteadySample window_mean;  // over the last steady.window
+  double window = 0;
+  WallForce coefficients;    // Cd, Cl parts of the last step
+  double body_force = 0, bulk_velocity = 0;
+  double wall_seconds = 0, total_wall_seconds = 0;
+  int ranks = 1, threads = 1;
+  double peak_memory_mib = 0, particles_mib = 0, neighbours_mib = 0, ppe_arrays_mib = 0;
+  StageTimes stage_seconds;
+};
+
+/// Writes summary.txt's text.
+std::string format_summary(const RunSummary& s);
+/// The closing lines on stdout.
+void print_closing_lines(std::ostream& out, const RunSummary& s);
+/// "12 s", "3.4 min", "2.1 h".
+std::string format_seconds(double seconds);
+
+}  // namespace isph

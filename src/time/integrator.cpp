@@ -1,0 +1,435 @@
+#include "time/integrator.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "diagnostics/health.hpp"
+#include "diagnostics/quality.hpp"
+#include "sph/displaced_divergence.hpp"
+#include "util/parallel.hpp"
+
+namespace isph {
+
+namespace {
+double smallest(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+}
+double largest(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+double position_update_weight(PositionUpdate rule) {
+  return rule == PositionUpdate::mean_velocity ? 0.5 : 0.0;
+}
+double divergence_shift(DivergencePositions positions) {
+  switch (positions) {
+    case DivergencePositions::end: return 1.0;
+    case DivergencePositions::midpoint: return 0.5;
+    case DivergencePositions::start: break;
+  }
+  return 0.0;
+}
+}  // namespace
+
+// The channel is built whole on every rank, so h_min_ and h_max_ are global; the cells and the
+// ghost halo are one largest support wide.
+Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartState* restart,
+                       std::optional<InitialField>* initial_field)
+    : params_(params),
+      comm_(comm),
+      kernel_(params.scheme.kernel),
+      channel_(build_channel(params)),
+      particles_(channel_.particles),
+      h_min_(smallest(channel_.particles.h)),
+      h_max_(largest(channel_.particles.h)),
+      decomposition_(comm, channel_.box, kernel_.support_over_h() * h_max_, channel_.particles),
+      cells_(channel_.box, kernel_.support_over_h() * h_max_),
+      viscous_(make_viscous_term(params.scheme.viscous, params.kinematic_viscosity(),
+                                 params.scheme.eta2_factor)),
+      wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
+      wall_velocity_(make_wall_velocity_rule(params.scheme.wall_velocity)),
+      gradient_correction_(make_gradient_correction(params.scheme.gradient_correction)),
+      laplacian_correction_(make_gradient_correction(params.scheme.laplacian_correction)),
+      shifting_(make_shifting({params.scheme.shifting, params.scheme.shifting_coefficient,
+                               params.scheme.fickian_coefficient, params.scheme.kernel,
+                               params.scheme.h_over_dr})),
+      pressure_solver_(comm, params.ppe),
+      flow_control_(params.physics.bulk_velocity,
+                    fluid_volume(channel_.particles, channel_.particles.size()) /
+                        (params.geometry.channel_height * params.domain_length())),
+      density_(params.physics.density),
+      nu_(params.kinematic_viscosity()),
+      channel_area_(params.geometry.channel_height * params.domain_length()),
+      start_velocity_weight_(position_update_weight(params.scheme.position_update)),
+      divergence_shift_(divergence_shift(params.scheme.divergence_positions)) {
+  flow_control_.set_ramp_time(params.time.ramp_time);
+  for (std::size_t a = 0; a < particles_.size(); ++a)
+    if (particles_.kind[a] == Kind::fluid) fluid_mass_ += particles_.mass[a];
+  if (restart) {
+    restore(*restart);
+  } else if (params.time.initial_velocity == InitialVelocity::interpolated) {
+    *initial_field = interpolate_initial_field(params.time.initial_velocity_file, params, channel_);
+    state_.body_force = (*initial_field)->body_force;
+  } else {
+    set_initial_velocity();
+  }
+  for (Kind k : {Kind::fluid, Kind::edge, Kind::dummy})
+    global_counts_[static_cast<int>(k)] = particles_.count(k);
+  decomposition_.keep_owned(particles_);
+}
+
+Integrator::~Integrator() = default;
+
+std::size_t Integrator::global_count(Kind k) const { return global_counts_[static_cast<int>(k)]; }
+
+void Integrator::set_initial_velocity() {
+  const double half_h = 0.5 * channel_.height;
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
+    particles_.u[a] = particles_.v[a] = particles_.p[a] = 0;
+    if (particles_.kind[a] != Kind::fluid || params_.time.initial_velocity == InitialVelocity::rest) continue;
+    const double eta = particles_.y[a] / half_h;  // plane Poiseuille profile of bulk U0
+    particles_.u[a] = 1.5 * params_.physics.bulk_velocity * (1 - eta * eta);
+  }
+}
+
+void Integrator::restore(const RestartState& st) {
+  const ParticleStore& built = channel_.particles;
+  if (st.particles.size() != built.size() ||
+      st.particles.count(Kind::fluid) != built.count(Kind::fluid) ||
+      st.particles.count(Kind::edge) != built.count(Kind::edge))
+    throw std::runtime_error(params_.restart.file +
+                             ": restart state does not match the geometry of the parameters");
+  // Wall particles never move: their interpolation partners are the built geometry's (by id;
+  // particles_ is the built store itself, so keep them before it is overwritten).
+  std::vector<std::int64_t> partner_of_id(built.size());
+  std::vector<double> owner_weight_of_id(built.size());
+  for (std::size_t a = 0; a < built.size(); ++a) {
+    partner_of_id.at(built.id[a]) = built.partner_id[a];
+    owner_weight_of_id.at(built.id[a]) = built.owner_weight[a];
+  }
+  particles_ = st.particles;
+  for (std::size_t a = 0; a < particles_.size(); ++a) {
+    particles_.partner_id[a] = partner_of_id.at(particles_.id[a]);
+    particles_.owner_weight[a] = owner_weight_of_id.at(particles_.id[a]);
+  }
+  particles_.refresh_owner_indices();
+  state_ = st.step_state;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The step.
+
+std::optional<std::string> Integrator::step() {
+  decomposition_.drop_ghosts(particles_);
+  before_step_ = particles_;
+  const ParticleStore& before = before_step_;
+  const double body_force_before = state_.body_force, max_acceleration_before = state_.max_acceleration;
+  auto undo = [&](const std::string& message) {
+    particles_ = before;
+    decomposition_.adopt(particles_);
+    pressure_solver_.invalidate();  // its numbering may belong to a migration undone here
+    state_.body_force = body_force_before;
+    state_.max_acceleration = max_acceleration_before;
+    std::ostringstream msg;
+    msg << "blow-up in step " << state_.step + 1 << " (t = " << state_.time << " -> " << state_.time + dt_
+        << "): " << message;
+    return std::optional<std::string>(msg.str());
+  };
+
+  exchange_halo();
+  find_neighbours();
+  choose_time_step();
+  predict_velocity();
+  assemble_pressure();
+  solve_pressure();
+  if (!report_.ppe.converged) {
+    std::ostringstream msg;
+    msg << "pressure solve did not converge (" << report_.ppe.iterations
+        << " iterations, relative residual " << report_.ppe.relative_residual << ")";
+    return undo(msg.str());
+  }
+  measure_forces();
+  correct_velocity();
+  measure_quality();
+  move_particles();
+  shift_particles();
+  state_.time += dt_;
+  ++state_.step;
+
+  report_.t = state_.time;
+  report_.dt = dt_;
+  report_.body_force = state_.body_force;
+  report_.bulk_velocity = decomposition_.sum(
+      bulk_velocity(particles_, particles_.u, channel_area_, decomposition_.owned()));
+  const HealthLimits limits{params_.stability.max_speed_factor * params_.physics.bulk_velocity,
+                            0.5 * channel_.height,
+                            params_.stability.penetration_depth * params_.geometry.dr,
+                            channel_.body.get()};
+  if (auto problem = decomposition_.first_message(check_health(particles_, limits, decomposition_.owned()))) {
+    state_.time -= dt_;
+    --state_.step;
+    return undo(*problem);
+  }
+  return std::nullopt;
+}
+
+void Integrator::exchange_halo() {
+  ScopedStage timer(times_, Stage::neighbours);
+  // A new AMG hierarchy is the one moment the hypre row partition may change: particles that
+  // drifted into another slab move rank then, and the rows are renumbered in cell order.
+  const bool local_due = pressure_solver_.rebuild_due(pressure_system_.rows());
+  const bool renumber = decomposition_.any(local_due);
+  if (renumber && !local_due) pressure_solver_.invalidate();
+  if (renumber) decomposition_.migrate(particles_);
+  if (state_.step % params_.time.sort_interval == 0) {
+    cells_.bin(particles_.x, particles_.y);
+    particles_.reorder(cells_.sorted_order());
+  }
+  number_unknowns(particles_, decomposition_.owned(), renumber, comm_, pressure_system_,
+                  wall_pressure_->extrapolates());
+  decomposition_.exchange_ghosts(particles_, pressure_system_.column_of);
+}
+
+void Integrator::find_neighbours() {
+  ScopedStage timer(times_, Stage::neighbours);
+  cells_.bin(particles_.x, particles_.y);
+  build_neighbour_list(cells_, channel_.box, particles_.x, particles_.y, particles_.h, kernel_.support_over_h(),
+                       neighbours_, decomposition_.owned());
+  const bool stencil = wall_pressure_->extrapolates() || wall_velocity_->computes();
+  kernel_.visit(h_max_, [&](auto kernel) {
+    using K = typename decltype(kernel)::kernel_type;
+    fill_kernel_gradients(kernel, particles_.h, neighbours_);
+    if (stencil)
+      build_wall_stencil(neighbours_, particles_, [](double r, double h) { return ScaledKernel<K>{h}.W(r); },
+                         [&](Wall w, double x, double y) { return channel_.distance_to_wall(w, x, y); },
+                         wall_stencil_);
+  });
+  gradient_correction_->update(neighbours_, particles_.volume);
+  if (!gradient_correction_->matrices()) laplacian_correction_->update(neighbours_, particles_.volume);
+}
+
+void Integrator::choose_time_step() {
+  const std::size_t owned = decomposition_.owned();
+  double max_speed = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_speed)
+  for (std::size_t a = 0; a < owned; ++a)
+    if (particles_.kind[a] == Kind::fluid)
+      max_speed = std::max(max_speed, std::hypot(particles_.u[a], particles_.v[a]));
+  max_speed = decomposition_.max(max_speed);
+  report_.max_speed = max_speed;
+  // The bulk velocity bounds the velocity scale from below: a run from rest has max|u| = 0.
+  const double speed = std::max(max_speed, params_.physics.bulk_velocity);
+  // The smallest h sets every limit (one global step for all resolutions).
+  const double h = h_min_;
+  double dt = std::min(params_.time.cfl * h / speed, params_.time.visc_coeff * h * h / nu_);
+  if (state_.max_acceleration > 0) dt = std::min(dt, params_.time.force_coeff * std::sqrt(h / state_.max_acceleration));
+  dt = std::min(dt, params_.time.dt_max);
+  const double remaining = params_.time.t_end - state_.time;
+  if (remaining > 0 && remaining < dt * (1 + 1e-9)) dt = remaining;
+  dt_ = dt;
+}
+
+void Integrator::predict_velocity() {
+  ScopedStage timer(times_, Stage::operators);
+  const std::size_t owned = decomposition_.owned();
+  if (wall_velocity_->computes()) {
+    viscous_u_ = particles_.u;
+    viscous_v_ = particles_.v;
+    wall_velocity_->wall_velocities(wall_stencil_, particles_.u, particles_.v, viscous_u_, viscous_v_);
+    decomposition_.update_ghosts({&viscous_u_, &viscous_v_});
+  }
+  viscous_->accelerations(neighbours_, particles_, viscous_u(), viscous_v(), visc_x_, visc_y_);
+  u_star_.resize(particles_.size());
+  v_star_.resize(particles_.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a) {
+    const bool fluid = particles_.kind[a] == Kind::fluid;
+    u_star_[a] = fluid ? particles_.u[a] + dt_ * visc_x_[a] : 0.0;
+    v_star_[a] = fluid ? particles_.v[a] + dt_ * visc_y_[a] : 0.0;
+  }
+  state_.body_force = flow_control_.body_force(
+      decomposition_.sum(bulk_velocity(particles_, u_star_, channel_area_, owned)), state_.time, dt_);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a)
+    if (particles_.kind[a] == Kind::fluid) u_star_[a] += dt_ * state_.body_force;
+  decomposition_.update_ghosts({&u_star_, &v_star_});
+}
+
+void Integrator::assemble_pressure() {
+  ScopedStage timer(times_, Stage::ppe_assembly);
+  if (divergence_shift_ > 0)
+    kernel_.visit(h_max_, [&](auto kernel) {
+      displaced_velocity_divergence(kernel, neighbours_, u_star_, v_star_, divergence_shift_ * dt_,
+                                    particles_.volume, particles_.h,
+                                    gradient_correction_->matrices() != nullptr, divergence_);
+    });
+  else
+    velocity_divergence(neighbours_, u_star_, v_star_, particles_.volume, divergence_, gradient_correction_->matrices());
+  wall_pressure_->offsets(particles_, state_.body_force, density_, dummy_offset_);
+  PressureOptions options;
+  // Both corrections renormalised: the gradient's matrices serve the Laplacian too.
+  if (laplacian_correction_->matrices())
+    options.laplacian_correction = gradient_correction_->matrices() ? gradient_correction_->matrices()
+                                                                    : laplacian_correction_->matrices();
+  if (wall_pressure_->extrapolates()) {
+    options.wall_stencil = &wall_stencil_;
+    options.body_force_x = state_.body_force;
+    // About the diagonal of a Laplacian row: 2 V / rho sum_b |F_ab| ~ 4 pi W(0) / rho.
+    options.wall_row_scale = kernel_.visit(h_min_, [&](auto kernel) {
+      return 4 * M_PI * kernel.W(0) / density_;
+    });
+  }
+  // Rows numbered in exchange_halo (storage order when a new AMG hierarchy is due, kept
+  // while the hierarchy is reused).
+  assemble_pressure_system(neighbours_, particles_, divergence_, dummy_offset_, dt_,
+                           density_, params_.scheme.eta2_factor, channel_.pressure_reference_id, pressure_system_, options);
+}
+
+void Integrator::solve_pressure() {
+  const auto& rows = pressure_system_.row_particle;
+  unknown_pressure_.resize(rows.size());
+  // Warm start from the last pressure, moved to the level the pinned row asks for.
+  const std::int32_t reference = pressure_system_.reference_row;
+  const double guess_level = decomposition_.sum(reference >= 0 ? particles_.p[rows[reference]] : 0.0);
+  for (std::size_t r = 0; r < rows.size(); ++r) unknown_pressure_[r] = particles_.p[rows[r]] - guess_level;
+  report_.ppe = pressure_solver_.solve(pressure_system_, unknown_pressure_);
+  // The symmetric gradient (Eq. 10) depends on the free level: with p_a + p_b < 0 it pulls
+  // particles together (the tensile instability) and draws fluid into the walls. Lifting the
+  // lowest pressure to zero keeps every pair repulsive; the forces on the body do not depend on
+  // the level (level_free_body_force).
+  if (params_.scheme.pressure_level == PressureLevel::minimum_zero) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (double p : unknown_pressure_) lowest = std::min(lowest, p);
+    lowest = decomposition_.min(lowest);
+    for (double& p : unknown_pressure_) p -= lowest;
+  }
+  times_.add(Stage::ppe_assembly, report_.ppe.transfer_seconds);
+  times_.add(Stage::amg_setup, report_.ppe.setup_seconds);
+  times_.add(Stage::ppe_solve, report_.ppe.solve_seconds);
+  for (std::size_t r = 0; r < rows.size(); ++r) particles_.p[rows[r]] = unknown_pressure_[r];
+  wall_pressure_->apply(particles_, dummy_offset_);
+  decomposition_.update_ghosts({&particles_.p});
+}
+
+namespace {
+WallForce summed_over_ranks(const DomainDecomposition& d, WallForce f) {
+  double parts[4] = {f.pressure_x, f.pressure_y, f.viscous_x, f.viscous_y};
+  d.sum(parts, 4);
+  return {parts[0], parts[1], parts[2], parts[3]};
+}
+}  // namespace
+
+WallForce Integrator::level_free_body_force() const {
+  if (!channel_.body) return {};
+  const PressureTotal edges = edge_pressure_total(particles_, Wall::body, decomposition_.owned());
+  double total[2] = {edges.sum, edges.count};
+  decomposition_.sum(total, 2);
+  const double level = total[1] > 0 ? total[0] / total[1] : 0.0;
+  return summed_over_ranks(decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_,
+                                                      density_, level,
+                                                      viscous_u(), viscous_v()));
+}
+
+void Integrator::measure_forces() {
+  ScopedStage timer(times_, Stage::operators);
+  report_.body = report_.plates = report_.body_coefficients = {};
+  report_.drive_x = state_.body_force * fluid_mass_;
+  if (channel_.body) {
+    const WallForce f = level_free_body_force();
+    const double c = 2.0 / (density_ * params_.physics.bulk_velocity * params_.physics.bulk_velocity *
+                            params_.geometry.diameter);
+    report_.body_coefficients = {c * f.pressure_x, c * f.pressure_y, c * f.viscous_x, c * f.viscous_y};
+  }
+  if (params_.output.momentum_budget) {
+    if (channel_.body)
+      report_.body = summed_over_ranks(
+          decomposition_, wall_force(neighbours_, particles_, Wall::body, *viscous_, density_, 0,
+                                     viscous_u(), viscous_v()));
+    const WallForce bottom = summed_over_ranks(
+        decomposition_, wall_force(neighbours_, particles_, Wall::bottom_plate, *viscous_, density_, 0,
+                                   viscous_u(), viscous_v()));
+    const WallForce top = summed_over_ranks(
+        decomposition_, wall_force(neighbours_, particles_, Wall::top_plate, *viscous_, density_, 0,
+                                   viscous_u(), viscous_v()));
+    report_.plates = {bottom.pressure_x + top.pressure_x, bottom.pressure_y + top.pressure_y,
+                      bottom.viscous_x + top.viscous_x, bottom.viscous_y + top.viscous_y};
+  }
+}
+
+void Integrator::correct_velocity() {
+  ScopedStage timer(times_, Stage::operators);
+  pressure_gradient(neighbours_, particles_.p, particles_.volume, density_, grad_x_, grad_y_,
+                    params_.scheme.pressure_gradient,
+                    gradient_correction_->matrices());
+  const std::size_t owned = decomposition_.owned();
+  if (start_velocity_weight_ > 0) {
+    start_u_.assign(particles_.u.begin(), particles_.u.begin() + owned);
+    start_v_.assign(particles_.v.begin(), particles_.v.begin() + owned);
+  }
+  double max_acceleration = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_acceleration)
+  for (std::size_t a = 0; a < owned; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    particles_.u[a] = u_star_[a] - dt_ * grad_x_[a];
+    particles_.v[a] = v_star_[a] - dt_ * grad_y_[a];
+    const double fx = visc_x_[a] + state_.body_force - grad_x_[a], fy = visc_y_[a] - grad_y_[a];
+    max_acceleration = std::max(max_acceleration, std::hypot(fx, fy));
+  }
+  state_.max_acceleration = decomposition_.max(max_acceleration);
+}
+
+void Integrator::measure_quality() {
+  const int every = params_.output.quality_interval;
+  report_.quality = {};
+  if (every <= 0 || (state_.step + 1) % every != 0) return;
+  ScopedStage timer(times_, Stage::operators);
+  decomposition_.update_ghosts({&particles_.u, &particles_.v});
+  velocity_divergence(neighbours_, particles_.u, particles_.v, particles_.volume, corrected_divergence_);
+  QualityTotals q = kernel_.visit(h_max_, [&](auto kernel) {
+    using K = typename decltype(kernel)::kernel_type;
+    return isph::measure_quality(neighbours_, particles_, corrected_divergence_,
+                                 [](double r, double h) { return ScaledKernel<K>{h}.W(r); });
+  });
+  double sums[4] = {q.fluid, q.kernel_sum, q.kernel_sum2, q.divergence2};
+  decomposition_.sum(sums, 4);
+  const double n = std::max(sums[0], 1.0), mean = sums[1] / n;
+  const double scale = h_min_ / params_.physics.bulk_velocity;
+  QualityReport& r = report_.quality;
+  r.measured = true;
+  r.kernel_sum_min = decomposition_.min(q.kernel_sum_min);
+  r.kernel_sum_max = decomposition_.max(q.kernel_sum_max);
+  r.kernel_sum_rms = std::sqrt(std::max(sums[2] / n - mean * mean, 0.0));
+  r.min_spacing = std::sqrt(decomposition_.min(q.min_spacing2)) / params_.geometry.dr;
+  r.divergence_rms = std::sqrt(sums[3] / n) * scale;
+  r.divergence_max = decomposition_.max(q.divergence_max) * scale;
+}
+
+void Integrator::move_particles() {
+  const std::size_t owned = decomposition_.owned();
+  const double w = start_velocity_weight_;
+  // With w = 0 the start velocities are not kept: read u^{n+1} in their place (weight 0).
+  const std::vector<double>& start_u = w > 0 ? start_u_ : particles_.u;
+  const std::vector<double>& start_v = w > 0 ? start_v_ : particles_.v;
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    const double u = (1 - w) * particles_.u[a] + w * start_u[a];
+    const double v = (1 - w) * particles_.v[a] + w * start_v[a];
+    particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * u);
+    particles_.y[a] += dt_ * v;
+  }
+}
+
+void Integrator::shift_particles() {
+  ScopedStage timer(times_, Stage::operators);
+  if (shifting_->moves_particles())
+    decomposition_.update_ghosts({&particles_.x, &particles_.y, &particles_.u, &particles_.v});
+  shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, particles_);
+}
+
+
+}  // namespace isph

@@ -1,0 +1,158 @@
+// The ISPH time step of Lee et al. (2007), section 2.1: a projection method (Chorin 1968;
+// Cummins & Rudman 1999) with explicit Euler in time. One step is the sequence of stages in
+// Integrator::step(), each a member function that implements one equation. The integrator owns
+// the particles, the neighbour search, the scheme's strategies (chosen once from the typed
+// options) and the work arrays of the step; the run around it (end conditions, output) is
+// time/simulation.hpp.
+#pragma once
+#include <mpi.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boundary/walls.hpp"
+#include "diagnostics/forces.hpp"
+#include "forcing/flow_rate.hpp"
+#include "geometry/channel.hpp"
+#include "input/parameters.hpp"
+#include "io/hdf5_io.hpp"
+#include "parallel/domain_decomposition.hpp"
+#include "particles/cell_list.hpp"
+#include "pressure/ppe_solver.hpp"
+#include "sph/kernels.hpp"
+#include "sph/operators.hpp"
+#include "sph/shifting.hpp"
+#include "time/initial_field.hpp"
+#include "util/stage_timer.hpp"
+
+namespace isph {
+
+/// Distribution quality and divergence error (diagnostics/quality.hpp), when measured.
+struct QualityReport {
+  bool measured = false;
+  double kernel_sum_min = 0, kernel_sum_max = 0, kernel_sum_rms = 0;  // rms deviation from the mean
+  double min_spacing = 0;                     // over dr
+  double divergence_rms = 0, divergence_max = 0;  // |div u| h / U0
+};
+
+/// What one step measured (the forces are those of the fluid on the body).
+struct StepReport {
+  double t = 0, dt = 0;
+  WallForce body, plates;        // integrator's pair forces (pressure level as solved)
+  WallForce body_coefficients;   // Cd / Cl parts: level-free pressure, 2 F / (rho U0^2 D)
+  double body_force = 0;         // F_e [length/time^2]
+  double bulk_velocity = 0;      // U_b = Q/H after the step
+  double max_speed = 0;
+  double drive_x = 0;            // F_e times the fluid mass (the momentum budget's input)
+  SolveStats ppe;
+  QualityReport quality;
+};
+
+class Integrator {
+public:
+  /// Builds the channel of `params` and sets its state: the particles and step scalars of
+  /// `restart` if given, else the start time.initial_velocity asks for (with 'interpolated',
+  /// what it read goes to `initial_field`); then keeps this rank's share.
+  Integrator(const Parameters& params, MPI_Comm comm, const RestartState* restart,
+             std::optional<InitialField>* initial_field);
+  ~Integrator();
+
+  /// Advances one step; on a blow-up restores the state before the step and returns a message.
+  std::optional<std::string> step();
+
+  /// This rank's particles: the owned ones first, then ghosts (parallel/domain_decomposition.hpp).
+  const ParticleStore& particles() const { return particles_; }
+  ParticleStore& particles() { return particles_; }
+  DomainDecomposition& decomposition() { return decomposition_; }
+  const DomainDecomposition& decomposition() const { return decomposition_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const StepReport& last_step() const { return report_; }
+  const StepScalars& state() const { return state_; }
+  double time() const { return state_.time; }
+  std::int64_t step_count() const { return state_.step; }
+  const Channel& channel() const { return channel_; }
+  StageTimes& stage_times() { return times_; }
+  /// Global particle counts by kind.
+  std::size_t global_count(Kind k) const;
+  /// Force on the body with the pressure level measured from its mean edge pressure (summed
+  /// over the ranks).
+  WallForce level_free_body_force() const;
+  /// Drops what the pressure solver carries between steps (AMG hierarchy, warm starts of the
+  /// compatibility solve), so the run goes on exactly as a run started from a restart written
+  /// now will.
+  void forget_solver_history() { pressure_solver_.invalidate(); }
+  /// Bytes held by the particle arrays, the neighbour list and the PPE arrays (this rank).
+  std::size_t particle_bytes() const { return particles_.held_bytes() + before_step_.held_bytes(); }
+  std::size_t neighbour_bytes() const { return neighbours_.held_bytes(); }
+  std::size_t ppe_bytes() const { return pressure_system_.held_bytes() + pressure_solver_.held_bytes(); }
+
+private:
+  void set_initial_velocity();  // time.initial_velocity 'poiseuille' or 'rest'
+  void restore(const RestartState& state);
+
+  // Stages of the step, in order.
+  void exchange_halo();     // migration (with a new PPE numbering), sort, ghosts from other ranks
+  void find_neighbours();   // cell list, pairs, grad W (Eq. 2), renormalisation, wall stencil
+  void choose_time_step();  // Eq. 14: CFL, force and viscous limits at the smallest h
+  void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
+  void assemble_pressure(); // Eq. 7 with the divergence of Eq. 11 and Laplacian of Eq. 13
+  void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
+  void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
+  void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
+  void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
+  void move_particles();    // Eq. 9 (or its trapezoidal form), periodic wrap in x
+  void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
+
+  // The velocities the viscous term sees this step: the particles' own, or with the wall
+  // particles' values from scheme.wall_velocity (set in predict_velocity).
+  const std::vector<double>& viscous_u() const { return wall_velocity_->computes() ? viscous_u_ : particles_.u; }
+  const std::vector<double>& viscous_v() const { return wall_velocity_->computes() ? viscous_v_ : particles_.v; }
+
+  Parameters params_;
+  MPI_Comm comm_;
+  Kernel kernel_;
+  Channel channel_;
+  ParticleStore& particles_;
+  double h_min_, h_max_;  // smallest and largest smoothing length over all ranks [length]
+  DomainDecomposition decomposition_;
+  std::size_t global_counts_[3] = {0, 0, 0};  // by Kind
+  CellList cells_;
+  NeighbourList neighbours_;
+  std::unique_ptr<ViscousTerm> viscous_;
+  std::unique_ptr<WallPressureRule> wall_pressure_;
+  std::unique_ptr<WallVelocityRule> wall_velocity_;
+  std::unique_ptr<GradientCorrection> gradient_correction_;
+  std::unique_ptr<GradientCorrection> laplacian_correction_;
+  WallStencil wall_stencil_;  // fluid around each wall particle (extrapolated wall rules)
+  std::unique_ptr<ParticleShifting> shifting_;
+  PressureSolver pressure_solver_;
+  PressureSystem pressure_system_;
+  FlowRateControl flow_control_;
+  StageTimes times_;
+
+  // Physical constants of the run.
+  double density_, nu_, channel_area_;
+  double fluid_mass_ = 0;  // sum of the fluid masses over all ranks
+  // Weight of u^n in the move, r += dt ((1 - w) u^{n+1} + w u^n): 0 for Eq. 9, 1/2 for the
+  // trapezoidal rule (scheme.position_update).
+  double start_velocity_weight_ = 0;
+  // The PPE source div u* is taken on r^n + divergence_shift_ dt u*: 0 for Eq. 11 as published,
+  // 1/2 or 1 (scheme.divergence_positions, sph/displaced_divergence.hpp).
+  double divergence_shift_ = 0;
+
+  // State carried between steps (all of it goes into the restart file).
+  StepScalars state_;
+
+  // Work arrays of the step.
+  double dt_ = 0;
+  std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
+  std::vector<double> start_u_, start_v_;  // u^n of the step (scheme.position_update = 'mean_velocity')
+  std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
+  std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)
+  ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)
+  StepReport report_;
+};
+
+}  // namespace isph
