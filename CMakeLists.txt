@@ -16,7 +16,7 @@ find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 # FFTW3 and GSL serve the post-processing tools (postproc/); found here so a missing
-# package fails at configure time, not in a later issue's build.
+# package fails at configure time rather than in the post-processing build.
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 

@@ -22,9 +22,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from richardson import extrapolate  # noqa: E402
 from run_files import key_values, run_status, run_wall, write_atomically  # noqa: E402
 
-# Grid-converged finite-volume values of this geometry, given in issue 5 (not computed here):
+# Grid-converged finite-volume values of this geometry, external references (not computed here):
 # periodic channel 5 D high, body centred, constant bulk velocity U0, L_D = 28 D.
 REFERENCE = {
     "circle_re20": {"cd": (4.640, 0.004), "lr": (0.942, 0.004)},
@@ -124,7 +125,7 @@ def observed_orders(done):
     and scheme: p = log(|e_coarse| / |e_fine|) / log(dr_coarse / dr_fine), the errors taken
     against the references (so two resolutions give one order); with three resolutions refined
     by the same ratio also the reference-free order from the differences of the values,
-    p = log((f1 - f2) / (f2 - f3)) / log(ratio)."""
+    p = log((f1 - f2) / (f2 - f3)) / log(ratio), with the Richardson limit (richardson.py)."""
     lines = []
     for (case, scheme), runs in series(done).items():
         for coarse, fine in zip(runs, runs[1:]):
@@ -140,11 +141,14 @@ def observed_orders(done):
                 continue
             parts = []
             for key, name in (("cd", "Cd"), ("lr", "Lr")):
-                d1, d2 = a[key] - b[key], b[key] - c[key]
-                if d1 * d2 > 0:
-                    parts.append(f"{name} {math.log(d1 / d2) / math.log(ratio):.1f}")
-                else:
+                result = extrapolate(a[key], b[key], c[key], ratio)
+                if result is None:
                     parts.append(f"{name} - (differences change sign: not in the asymptotic range)")
+                    continue
+                order, limit = result
+                reference = REFERENCE.get(case, {}).get(key, (None,))[0]
+                against = f", {100 * (limit - reference) / reference:+.1f} %" if reference else ""
+                parts.append(f"{name} {order:.1f} towards {limit:.4f}{against}")
             lines.append(f"- {case} {scheme}, D/{round(1 / a['dr'])}, D/{round(1 / b['dr'])}, D/{round(1 / c['dr'])}, "
                          "from the values alone: " + ", ".join(parts))
     return lines
@@ -182,7 +186,7 @@ def main():
                     f"{r['lr_error']:.5f}", r["run"] in front_cd, r["run"] in front_lr, r["status"]])
     md = "\n".join(lines) + "\n\nCd: mean over the averaging window (the steady window); window drift: its change from the " \
          "window before, of the same length. Lr from the fields averaged over the same window. Start: the " \
-         "Poiseuille profile, or the final state of the coarser run named (wall time: this run + the runs before it).\n\nReferences (issue 5, finite volume, converged): " + "; ".join(
+         "Poiseuille profile, or the final state of the coarser run named (wall time: this run + the runs before it).\n\nReferences (finite volume, converged, external): " + "; ".join(
         f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"
     orders = observed_orders(done)
     if orders:

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Pressure drag of one state measured three ways, to show how much of a Cd error is the force
-measure rather than the flow (issue 5).
+measure rather than the flow (doc/validation.md, "The force measure").
 
 Usage: postproc/force_measures.py RUN_DIR [--points N]
 Reads RUN_DIR/restart.h5 (the run's last state) and RUN_DIR/parameters.nml; prints key = value:
-  cd_p_pair              the solver's measure (README "What the solver does"): the pair forces
+  cd_p_pair              the solver's measure (doc/design.md, "Reading of the paper"): the pair forces
                          of the fluid on the body's wall particles, sum V^2 (p_a + p_b - 2 p_0)
                          grad W_ab, p_0 the body's mean edge pressure (forces.csv's cd_p, here on
                          the restart positions, which the last step's move has already shifted)
@@ -26,7 +26,7 @@ Reads RUN_DIR/restart.h5 (the run's last state) and RUN_DIR/parameters.nml; prin
                          support (kernel-weighted): level-free and independent of the gap, but it
                          smooths the pressure peaks over the support
   cd_p_edge              -2/(rho U0^2 D) \\oint p n_x ds on the polygon through the body's edge
-                         particles (which sit on the surface, README "What the solver does") with
+                         particles (which sit on the surface, doc/design.md) with
                          their own PPE pressures, trapezoidal rule: level-free (the polygon's n ds
                          sum to 0) and exact for a linear pressure on the polygon, whose area is the
                          body's (square) or the inscribed polygon's (circle)

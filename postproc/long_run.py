@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A long run over time (issue 5: the Re = 100 square to t = 520): whether its forces and its
+"""A long run over time (doc/stability.md: the Re = 100 square to t = 520): whether its forces and its
 particle distribution hold or drift. Per consecutive window of WINDOW time units from t = 0:
 the particle-distribution quality from quality.csv (kernel-sum rms spread, its worst; closest
 spacing / dr; divergence error rms, its worst) and, for the windows after the start-up

@@ -67,3 +67,6 @@ set_tests_properties(cli.shedding_ladder_quick cli.error_vs_time_quick PROPERTIE
 # The namelist reference in doc/ is the key table's own (run/namelist_doc).
 add_test(NAME cli.namelist_doc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/namelist_doc.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.namelist_doc PROPERTIES LABELS cli)
+# The Richardson extrapolation behind the three-level tables (postproc/richardson.py).
+add_test(NAME cli.richardson COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/richardson.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.richardson PROPERTIES LABELS cli)

@@ -36,7 +36,7 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
       echo "$base_keys scheme.wall_velocity=$rule" ;;
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
-    modern) echo "scheme.scheme=modern" ;;      # the preset (README, "The modern scheme")
+    modern) echo "scheme.scheme=modern" ;;      # the preset (doc/design.md, "The modern scheme")
     *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy, _footdummy, _mirrorvel or _zerovel, and / or _cflC)" >&2; return 2 ;;
   esac
 }

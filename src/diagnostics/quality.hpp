@@ -1,5 +1,5 @@
 // Particle-distribution quality and divergence error, the stability diagnostics of a long run
-// (issue 5's stress suite): logged every output.quality_interval steps to quality.csv.
+// (run/stress, doc/stability.md): logged every output.quality_interval steps to quality.csv.
 //   kernel sum  C_a = V_a W_aa + sum_b V_b W_ab over fluid particles (1 on a perfect lattice; its
 //               spread grows as the distribution clusters or opens up; walls count, since the
 //               dummy layers complete the support),

@@ -137,7 +137,7 @@ KeySpec enum_key(std::string group, std::string key, Section Parameters::*sectio
                  E Section::*field, E def, std::string doc) {
   std::vector<std::string> choices;
   for (const auto& [name, value] : OptionNames<E>::list) choices.emplace_back(name);
-  KeySpec spec{group, key, "string", "'" + option_name(def) + "'", "", doc, -inf, inf, false,
+  KeySpec spec{group, key, "string", std::string("'").append(option_name(def)).append("'"), "", doc, -inf, inf, false,
                choices, {}, {}};
   spec.assign = [=](Parameters& p, const NamelistEntry& e) {
     std::string v = e.value;
@@ -148,7 +148,7 @@ KeySpec enum_key(std::string group, std::string key, Section Parameters::*sectio
       fail(e, "'" + e.value + "' is not one of " + list);
     }
   };
-  spec.print = [=](const Parameters& p) { return "'" + option_name((p.*section).*field) + "'"; };
+  spec.print = [=](const Parameters& p) { return std::string("'").append(option_name((p.*section).*field)).append("'"); };
   return spec;
 }
 
@@ -183,7 +183,7 @@ const std::vector<KeySpec>& key_table() {
                "mass/length^2", "fluid density rho"),
       enum_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, SchemePreset::lee2007,
                  "'lee2007': the paper's projection scheme with the defaults below; 'modern': the "
-                 "same projection with the preset of README \"The modern scheme\" for every "
+                 "same projection with the preset of doc/design.md \"The modern scheme\" for every "
                  "scheme key the input does not set itself"),
       enum_key("scheme", "kernel", &P::scheme, &SchemeParams::kernel, KernelType::quintic,
                  "quintic spline (support 3h), cubic spline or Wendland C2 (support 2h)"),
@@ -404,8 +404,8 @@ void check_consistency(const Parameters& p) {
     broken("restart.file", "no such file: '" + p.restart.file + "'");
 }
 
-// scheme = 'modern': the combination the accuracy study chose (README, "The modern scheme", with
-// the measurements behind each entry). Keys the input sets itself keep its values.
+// scheme = 'modern': the combination the accuracy study chose (doc/design.md, "The modern scheme";
+// doc/accuracy_studies.md has the measurements behind each entry). Keys the input sets itself keep its values.
 void apply_modern_preset(Parameters& p, std::map<std::string, Origin>& origins) {
   static const std::vector<std::pair<std::string, std::string>> preset = {
       {"pressure_gradient", "difference"},

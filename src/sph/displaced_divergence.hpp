@@ -5,7 +5,7 @@
 // velocity is used. The next step's source, div u^{n+1} on r^{n+1}, then holds the change of
 // the discrete divergence over the move, [D(r^{n+1}) - D(r^n)] u^{n+1} / dt, which is what
 // carries the convective part of the pressure, lagged by that much: an error of first order in
-// dt in the near-body pressure (README, "Time step against error"). Taking the source on
+// dt in the near-body pressure (doc/accuracy_studies.md, "Time step against error"). Taking the source on
 // r^n + s u* (s = dt / 2: centred on the step's pressure in the leapfrog reading of Eq. 9;
 // s = dt: where the step's velocity takes the particles, up to O(dt^2)) moves that lag; walls
 // (u* = 0) stay where they are. As dt -> 0 every choice is Eq. 11.

@@ -57,16 +57,22 @@ TEST(Poiseuille, MorrisViscosityApproachesTheAnalyticProfile) {
   EXPECT_LT(fine, 0.03);
 }
 
-// The modern preset (README, "The modern scheme"): renormalised gradient, divergence and
+// The modern preset (doc/design.md, "The modern scheme"): renormalised gradient, divergence and
 // Laplacian, the body-force wall pressure, the difference gradient, Xu shifting, the PPE source
-// on the end-of-step positions.
+// on the end-of-step positions and the mirrored wall velocity, which must beat the same preset
+// with zero-velocity walls (the foot-point dummies do nothing in a channel without a body).
 TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
-  double v_coarse = 0, v_fine = 0;
+  double v_coarse = 0, v_fine = 0, unused = 0;
   const double coarse = profile_error(0.1, {"scheme.scheme=modern"}, &v_coarse);
   const double fine = profile_error(0.05, {"scheme.scheme=modern"}, &v_fine);
-  std::printf("Poiseuille (modern): max error %.4f at dr = H/10, %.4f at dr = H/20\n", coarse, fine);
+  const double coarse_zero = profile_error(0.1, {"scheme.scheme=modern", "scheme.wall_velocity=zero"}, &unused);
+  const double fine_zero = profile_error(0.05, {"scheme.scheme=modern", "scheme.wall_velocity=zero"}, &unused);
+  std::printf("Poiseuille (modern): max error %.4f at dr = H/10, %.4f at dr = H/20; "
+              "with scheme.wall_velocity = 'zero' %.4f and %.4f\n", coarse, fine, coarse_zero, fine_zero);
   EXPECT_LT(fine, 0.03);
   EXPECT_LT(fine, coarse);
+  EXPECT_LT(fine, fine_zero);
+  EXPECT_LT(coarse, coarse_zero);
   EXPECT_LT(v_fine, 0.01);
 }
 
