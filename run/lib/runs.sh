@@ -1,13 +1,12 @@
-# Shared by the run/ scripts that run solver cases one after another on all cores (sourced,
-# not run): what a scheme label stands for, whether a run has ended, and running a case or
-# reusing / continuing the run already in its folder.
-# The caller sets: build (a build folder with isph), ranks (MPI ranks), rerun (0/1) and
-# limit_keys (keys that bound a leg, e.g. time.wall_limit=S output.restart_interval=T: not
-# part of a run's settings, since they do not change the physics).
-
-all_cores() {  # the machine's cores (nproc alone would follow an exported OMP_NUM_THREADS)
-  env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc
-}
+# Sourced by the run/ and studies/ scripts that run solver cases one after another (not run):
+# what a scheme label stands for, whether a run has ended, and running a case or reusing /
+# continuing the run already in its folder. Sources run/lib/isph.sh (root, build, launch_isph).
+# The caller sets: ranks (MPI ranks), threads (OpenMP threads per rank, default 1), rerun (0/1)
+# and limit_keys (keys that bound a leg, e.g. time.wall_limit=S output.restart_interval=T, or
+# only report, e.g. output.progress_interval: not part of a run's settings, since they do not
+# change the physics).
+# shellcheck source=run/lib/isph.sh
+source "$(dirname "${BASH_SOURCE[0]}")/isph.sh"
 
 scheme_keys() {  # the namelist keys each scheme label stands for (on top of the case file)
   case "$1" in
@@ -63,8 +62,7 @@ run_case() {
   local settings="ranks=$ranks $case_file $keys" status same=0
   status=$(cat "$dir/status.txt" 2>/dev/null || true)
   [ "$rerun" -eq 0 ] && [ -f "$dir/settings.txt" ] && [ "$(cat "$dir/settings.txt")" = "$settings" ] && same=1
-  local launch=(env OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-                mpirun -np "$ranks" --bind-to none "$build/isph" "$root/$case_file")
+  local launch=(launch_isph "$build/isph" "$ranks" "${threads:-1}" "$root/$case_file")
   local mode=fresh
   if [ $same -eq 1 ] && run_ended "$dir"; then
     mode=reuse

@@ -33,7 +33,7 @@ hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
 template <>
 hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
 template <>
-hid_t memory_type<std::int8_t>() { return H5T_NATIVE_INT8; }
+[[maybe_unused]] hid_t memory_type<std::int8_t>() { return H5T_NATIVE_INT8; }
 template <>
 hid_t memory_type<std::int32_t>() { return H5T_NATIVE_INT32; }
 

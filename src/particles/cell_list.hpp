@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "particles/resolution.hpp"
 #include "util/memory.hpp"
 
 namespace isph {

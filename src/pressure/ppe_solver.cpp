@@ -74,123 +74,130 @@ void number_unknowns(const ParticleStore& s, std::size_t owned, bool renumber, M
   if (found != sys.rows()) throw std::logic_error("number_unknowns: the owned particles changed");
 }
 
-void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
-                              const std::vector<double>& divergence,
-                              const std::vector<double>& dummy_offset, double dt,
-                              double density, double eta2_factor, std::int64_t reference_id,
-                              PressureSystem& sys, const PressureOptions& options) {
-  if (sys.column_of.size() != s.size()) throw std::logic_error("PPE columns of the ghosts missing");
-  sys.reference_row = reference_id >= 0 && reference_id < static_cast<std::int64_t>(sys.row_of_id.size())
-                          ? sys.row_of_id[reference_id] : -1;
+namespace {
+// One row of the system before it is written: the diagonal and the off-diagonal entries
+// (column, coefficient), the right-hand side and whether it is a divergence row.
+struct RowEquation {
+  std::vector<std::pair<std::int32_t, double>> entries;
+  double diagonal = 0;
+  double rhs = 0;
+  bool source = true;
+  void clear() { entries.clear(); diagonal = 0; rhs = 0; source = true; }
+};
+
+// Room for the diagonal plus one entry per neighbour in each row; rows are compacted
+// afterwards (twice that with interpolated dummies: a dummy neighbour may add two edge columns).
+void reserve_rows(const NeighbourList& list, const ParticleStore& s, PressureSystem& sys) {
   const std::size_t rows = sys.rows();
-  // Room for the diagonal plus one entry per neighbour; rows are compacted afterwards.
-  // (twice that with interpolated dummies: a dummy neighbour may add two edge columns).
   const bool partners = std::any_of(s.partner.begin(), s.partner.end(), [](std::int32_t q) { return q >= 0; });
-  std::vector<std::int64_t>& capacity = sys.capacity;
-  capacity.assign(rows + 1, 0);
+  sys.capacity.assign(rows + 1, 0);
   for (std::size_t r = 0; r < rows; ++r) {
     const auto a = sys.row_particle[r];
-    capacity[r + 1] = capacity[r] + (partners ? 2 : 1) * (list.offset[a + 1] - list.offset[a]) + 1;
+    sys.capacity[r + 1] = sys.capacity[r] + (partners ? 2 : 1) * (list.offset[a + 1] - list.offset[a]) + 1;
   }
-  std::vector<std::int32_t>& column = sys.wide_column;
-  std::vector<double>& value = sys.wide_value;
-  resize_with_headroom(column, capacity[rows]);
-  resize_with_headroom(value, capacity[rows]);
+  resize_with_headroom(sys.wide_column, sys.capacity[rows]);
+  resize_with_headroom(sys.wide_value, sys.capacity[rows]);
   sys.row_size.resize(rows);
   sys.rhs.resize(rows);
   sys.source_row.resize(rows);
-  const Renormalisation* L = options.laplacian_correction;
-  const WallStencil* walls = options.wall_stencil;
-  if (walls && walls->row_of.size() < s.size()) throw std::logic_error("wall stencil out of date");
-#pragma omp parallel
-  {
-    std::vector<std::pair<std::int32_t, double>> entries;
-#pragma omp for schedule(static)
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::int32_t a = sys.row_particle[r];
-      const std::int32_t own_column = sys.first_row + static_cast<std::int32_t>(r);
-      entries.clear();
-      double diagonal = 0;
-      const bool wall_row = walls && s.kind[a] != Kind::fluid;
-      if (wall_row) {
-        // Adami et al. (2012) Eq. 27 as a row of the system.
-        const std::int32_t i = walls->row_of[a];
-        const double sum = i >= 0 ? walls->weight_sum[i] : 0.0;
-        double rhs = 0;
-        if (sum > 0) {
-          const double c = options.wall_row_scale / sum;
-          double moment_x = 0;
-          for (std::int64_t k = walls->offset[i]; k < walls->offset[i + 1]; ++k) {
-            entries.emplace_back(sys.column_of[walls->fluid[k]], -c * walls->weight[k]);
-            moment_x += walls->weight[k] * walls->dx[k];
-          }
-          diagonal = options.wall_row_scale;
-          rhs = c * density * options.body_force_x * moment_x;
-        } else if (s.kind[a] == Kind::dummy) {
-          // Out of every fluid particle's reach: follows its edge particle (p_w = p_edge).
-          diagonal = options.wall_row_scale;
-          entries.emplace_back(sys.column_of[s.owner[a]], -options.wall_row_scale);
-        } else {
-          // An edge particle with no fluid in reach is in no fluid row either: p_w = 0.
-          diagonal = options.wall_row_scale;
-        }
-        sys.rhs[r] = rhs;
-        sys.source_row[r] = 0;
-      } else {
-        double offset_source = 0;
-        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-          const std::int32_t b = list.index[k];
-          const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(s.h[a], s.h[b]));
-          const double w = -(L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
-                                                            list.r2[k], eta2, s.volume[b], density)
-                               : laplacian_weight(list.F[k], list.r2[k], eta2, s.volume[b], density));
-          // A dummy that is not an unknown takes its edge particle's pressure plus an offset.
-          const bool tied = sys.column_of[b] < 0;
-          if (tied) offset_source += w * dummy_offset[b];
-          if (tied && s.partner[b] >= 0) {
-            // ... or the pressure interpolated between two edge particles (at_dummy_source).
-            diagonal += w;
-            const double share[2] = {s.owner_weight[b], 1 - s.owner_weight[b]};
-            const std::int32_t edge_column[2] = {sys.column_of[s.owner[b]], sys.column_of[s.partner[b]]};
-            for (int e = 0; e < 2; ++e) {
-              if (edge_column[e] == own_column) diagonal -= w * share[e];
-              else entries.emplace_back(edge_column[e], -w * share[e]);
-            }
-            continue;
-          }
-          const std::int32_t b_column = tied ? sys.column_of[s.owner[b]] : sys.column_of[b];
-          if (b_column == own_column) continue;  // p_a - p_a: no coupling
-          diagonal += w;
-          entries.emplace_back(b_column, -w);
-        }
-        sys.rhs[r] = -divergence[a] / dt + offset_source;
-        sys.source_row[r] = 1;
+}
+
+// A wall particle's row with extrapolated walls: Adami et al. (2012) Eq. 27.
+void wall_row(const ParticleStore& s, std::int32_t a, double density, const PressureSystem& sys,
+              const PressureOptions& options, RowEquation& row) {
+  const WallStencil& walls = *options.wall_stencil;
+  const std::int32_t i = walls.row_of[a];
+  const double sum = i >= 0 ? walls.weight_sum[i] : 0.0;
+  row.source = false;
+  row.diagonal = options.wall_row_scale;
+  if (sum > 0) {
+    const double c = options.wall_row_scale / sum;
+    double moment_x = 0;
+    for (std::int64_t k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
+      row.entries.emplace_back(sys.column_of[walls.fluid[k]], -c * walls.weight[k]);
+      moment_x += walls.weight[k] * walls.dx[k];
+    }
+    row.rhs = c * density * options.body_force_x * moment_x;
+  } else if (s.kind[a] == Kind::dummy) {
+    // Out of every fluid particle's reach: follows its edge particle (p_w = p_edge).
+    row.entries.emplace_back(sys.column_of[s.owner[a]], -options.wall_row_scale);
+  }
+  // else an edge particle with no fluid in reach is in no fluid row either: p_w = 0.
+}
+
+// A fluid (or edge) particle's row: the Laplacian of Eq. 13 against the source of Eq. 7.
+// h and volume: the resolution fields as particles/resolution.hpp hands them over.
+template <class H, class V>
+void laplacian_row(const NeighbourList& list, const ParticleStore& s, H h, V volume, std::int32_t a,
+                   std::int32_t own_column, const std::vector<double>& divergence,
+                   const std::vector<double>& dummy_offset, double dt, double density,
+                   double eta2_factor, const PressureSystem& sys, const Renormalisation* L,
+                   RowEquation& row) {
+  const double inv_density = 1.0 / density;
+  double offset_source = 0;
+  for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+    const std::int32_t b = list.index[k];
+    const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(h[a], h[b]));
+    const double w = -(L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
+                                                      list.r2[k], eta2, volume[b], inv_density)
+                         : laplacian_weight(list.F[k], list.r2[k], eta2, volume[b], inv_density));
+    // A dummy that is not an unknown takes its edge particle's pressure plus an offset.
+    const bool tied = sys.column_of[b] < 0;
+    if (tied) offset_source += w * dummy_offset[b];
+    if (tied && s.partner[b] >= 0) {
+      // ... or the pressure interpolated between two edge particles (at_dummy_source).
+      row.diagonal += w;
+      const double share[2] = {s.owner_weight[b], 1 - s.owner_weight[b]};
+      const std::int32_t edge_column[2] = {sys.column_of[s.owner[b]], sys.column_of[s.partner[b]]};
+      for (int e = 0; e < 2; ++e) {
+        if (edge_column[e] == own_column) row.diagonal -= w * share[e];
+        else row.entries.emplace_back(edge_column[e], -w * share[e]);
       }
-      std::sort(entries.begin(), entries.end());
-      if (static_cast<std::int32_t>(r) == sys.reference_row) {
-        // Keep the real equation for the compatibility correction, then pin p_ref = 0
-        // (diagonal kept so the row is scaled like its neighbours for the AMG hierarchy).
-        sys.reference_equation = entries;
-        sys.reference_equation.emplace_back(own_column, diagonal);
-        sys.reference_rhs = sys.rhs[r];
-        sys.reference_is_source = sys.source_row[r] != 0;
-        sys.rhs[r] = 0;
-        entries.clear();
-      }
-      std::int64_t out = capacity[r];
-      column[out] = own_column;
-      value[out++] = diagonal;
-      for (std::size_t e = 0; e < entries.size(); ++e) {
-        if (out > capacity[r] + 1 && column[out - 1] == entries[e].first) {
-          value[out - 1] += entries[e].second;  // two dummies sharing an edge particle
-        } else {
-          column[out] = entries[e].first;
-          value[out++] = entries[e].second;
-        }
-      }
-      sys.row_size[r] = static_cast<std::int32_t>(out - capacity[r]);
+      continue;
+    }
+    const std::int32_t b_column = tied ? sys.column_of[s.owner[b]] : sys.column_of[b];
+    if (b_column == own_column) continue;  // p_a - p_a: no coupling
+    row.diagonal += w;
+    row.entries.emplace_back(b_column, -w);
+  }
+  row.rhs = -divergence[a] / dt + offset_source;
+  row.source = true;
+}
+
+// Keeps the reference row's real equation for the compatibility correction, then pins
+// p_ref = 0 (diagonal kept so the row is scaled like its neighbours for the AMG hierarchy).
+void pin_reference_row(std::int32_t own_column, RowEquation& row, PressureSystem& sys) {
+  sys.reference_equation = row.entries;
+  sys.reference_equation.emplace_back(own_column, row.diagonal);
+  sys.reference_rhs = row.rhs;
+  sys.reference_is_source = row.source;
+  row.rhs = 0;
+  row.entries.clear();
+}
+
+// Writes row r (diagonal first, then the sorted entries, equal columns summed) into its
+// reserved room.
+void write_row(std::size_t r, std::int32_t own_column, const RowEquation& row, PressureSystem& sys) {
+  const std::int64_t start = sys.capacity[r];
+  std::int64_t out = start;
+  sys.wide_column[out] = own_column;
+  sys.wide_value[out++] = row.diagonal;
+  for (const auto& [column, coefficient] : row.entries) {
+    if (out > start + 1 && sys.wide_column[out - 1] == column) {
+      sys.wide_value[out - 1] += coefficient;  // two dummies sharing an edge particle
+    } else {
+      sys.wide_column[out] = column;
+      sys.wide_value[out++] = coefficient;
     }
   }
+  sys.row_size[r] = static_cast<std::int32_t>(out - start);
+  sys.rhs[r] = row.rhs;
+  sys.source_row[r] = row.source ? 1 : 0;
+}
+
+// Moves the rows from their reserved room into contiguous CSR arrays.
+void compact_rows(PressureSystem& sys) {
+  const std::size_t rows = sys.rows();
   sys.row_offset.resize(rows + 1);
   sys.row_offset[0] = 0;
   for (std::size_t r = 0; r < rows; ++r) sys.row_offset[r + 1] = sys.row_offset[r] + sys.row_size[r];
@@ -198,9 +205,45 @@ void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
   resize_with_headroom(sys.value, sys.row_offset[rows]);
 #pragma omp parallel for schedule(static)
   for (std::size_t r = 0; r < rows; ++r) {
-    std::copy_n(column.begin() + capacity[r], sys.row_size[r], sys.column.begin() + sys.row_offset[r]);
-    std::copy_n(value.begin() + capacity[r], sys.row_size[r], sys.value.begin() + sys.row_offset[r]);
+    std::copy_n(sys.wide_column.begin() + sys.capacity[r], sys.row_size[r], sys.column.begin() + sys.row_offset[r]);
+    std::copy_n(sys.wide_value.begin() + sys.capacity[r], sys.row_size[r], sys.value.begin() + sys.row_offset[r]);
   }
+}
+}  // namespace
+
+void assemble_pressure_system(const NeighbourList& list, const ParticleStore& s,
+                              const std::vector<double>& divergence,
+                              const std::vector<double>& dummy_offset, double dt,
+                              double density, double eta2_factor, std::int64_t reference_id,
+                              PressureSystem& sys, const PressureOptions& options) {
+  if (sys.column_of.size() != s.size()) throw std::logic_error("PPE columns of the ghosts missing");
+  if (options.wall_stencil && options.wall_stencil->row_of.size() < s.size())
+    throw std::logic_error("wall stencil out of date");
+  sys.reference_row = reference_id >= 0 && reference_id < static_cast<std::int64_t>(sys.row_of_id.size())
+                          ? sys.row_of_id[reference_id] : -1;
+  reserve_rows(list, s, sys);
+  const std::size_t rows = sys.rows();
+  visit_resolution(s.h, s.volume, [&](auto h, auto volume) {
+#pragma omp parallel
+    {
+      RowEquation row;
+#pragma omp for schedule(static)
+      for (std::size_t r = 0; r < rows; ++r) {
+        const std::int32_t a = sys.row_particle[r];
+        const std::int32_t own_column = sys.first_row + static_cast<std::int32_t>(r);
+        row.clear();
+        if (options.wall_stencil && s.kind[a] != Kind::fluid)
+          wall_row(s, a, density, sys, options, row);
+        else
+          laplacian_row(list, s, h, volume, a, own_column, divergence, dummy_offset, dt, density,
+                        eta2_factor, sys, options.laplacian_correction, row);
+        std::sort(row.entries.begin(), row.entries.end());
+        if (static_cast<std::int32_t>(r) == sys.reference_row) pin_reference_row(own_column, row, sys);
+        write_row(r, own_column, row, sys);
+      }
+    }
+  });
+  compact_rows(sys);
 }
 
 namespace {
@@ -214,20 +257,41 @@ HYPRE_Int keep_hierarchy(HYPRE_Solver, HYPRE_ParCSRMatrix, HYPRE_ParVector, HYPR
 struct PressureSolver::Hypre {
   HYPRE_IJMatrix hierarchy_matrix = nullptr;  // the matrix the hierarchy was built from
   HYPRE_Solver amg = nullptr, krylov = nullptr;
+  // The present solve's matrix and vectors (created by load_system, released by release_system).
+  HYPRE_IJMatrix A = nullptr;
+  HYPRE_IJVector b = nullptr, x = nullptr;
+  HYPRE_ParCSRMatrix par_A = nullptr;
+  HYPRE_ParVector par_b = nullptr, par_x = nullptr;
 };
 
 PressureSolver::PressureSolver(MPI_Comm comm, const PpeParams& params)
     : comm_(comm), params_(params), hypre_(std::make_unique<Hypre>()) {}
 
-PressureSolver::~PressureSolver() { release_hierarchy(); }
+PressureSolver::~PressureSolver() {
+  release_system();
+  release_hierarchy();
+}
 
 void PressureSolver::release_hierarchy() {
   // Called from the destructor too: release quietly (a failure here cannot be acted on).
   if (hypre_->krylov) HYPRE_ParCSRBiCGSTABDestroy(hypre_->krylov);
   if (hypre_->amg) HYPRE_BoomerAMGDestroy(hypre_->amg);
-  if (hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(hypre_->hierarchy_matrix);
-  *hypre_ = Hypre{};
+  if (hypre_->hierarchy_matrix && hypre_->hierarchy_matrix != hypre_->A)
+    HYPRE_IJMatrixDestroy(hypre_->hierarchy_matrix);
+  hypre_->krylov = hypre_->amg = nullptr;
+  hypre_->hierarchy_matrix = nullptr;
   hierarchy_unknowns_ = 0;
+}
+
+void PressureSolver::release_system() {
+  // The matrix stays alive while a hierarchy built from it is kept.
+  if (hypre_->b) HYPRE_IJVectorDestroy(hypre_->b);
+  if (hypre_->x) HYPRE_IJVectorDestroy(hypre_->x);
+  if (hypre_->A && hypre_->A != hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(hypre_->A);
+  hypre_->A = nullptr;
+  hypre_->b = hypre_->x = nullptr;
+  hypre_->par_A = nullptr;
+  hypre_->par_b = hypre_->par_x = nullptr;
 }
 
 void PressureSolver::invalidate() {
@@ -249,7 +313,7 @@ void PressureSolver::build_hierarchy() {
   ISPH_HYPRE(HYPRE_BoomerAMGSetPMaxElmts(amg, params_.amg_pmax));
   ISPH_HYPRE(HYPRE_BoomerAMGSetStrongThreshold(amg, params_.amg_strong_threshold));
   ISPH_HYPRE(HYPRE_BoomerAMGSetAggNumLevels(amg, params_.amg_aggressive_levels));
-  if (params_.amg_relax_type >= 0) HYPRE_BoomerAMGSetRelaxType(amg, params_.amg_relax_type);
+  if (params_.amg_relax_type >= 0) ISPH_HYPRE(HYPRE_BoomerAMGSetRelaxType(amg, params_.amg_relax_type));
   ISPH_HYPRE(HYPRE_BoomerAMGSetMaxIter(amg, 1));  // one V-cycle per preconditioner application
   ISPH_HYPRE(HYPRE_BoomerAMGSetTol(amg, 0.0));
   ISPH_HYPRE(HYPRE_BoomerAMGSetPrintLevel(amg, 0));
@@ -281,20 +345,16 @@ void PressureSolver::share_reference_equation(const PressureSystem& sys) {
   MPI_Bcast(reference_terms_.data(), length, MPI_DOUBLE, holder, comm_);
 }
 
-SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>& pressure) {
-  SolveStats stats;
+void PressureSolver::load_system(const PressureSystem& sys, const std::vector<double>& pressure) {
   const HYPRE_BigInt rows = static_cast<HYPRE_BigInt>(sys.rows());
-  if (pressure.size() != sys.rows()) throw std::logic_error("pressure vector of the wrong size");
   const HYPRE_BigInt lower = sys.first_row, upper = sys.first_row + rows - 1;
-  double t0 = omp_get_wtime();
-
-  HYPRE_IJMatrix A;
+  release_system();
+  HYPRE_IJMatrix& A = hypre_->A;
   ISPH_HYPRE(HYPRE_IJMatrixCreate(comm_, lower, upper, lower, upper, &A));
   ISPH_HYPRE(HYPRE_IJMatrixSetObjectType(A, HYPRE_PARCSR));
   // Exact sizes of each row's local (diagonal-block) and off-rank parts: hypre then writes the
   // values straight into its CSR arrays, with no auxiliary row storage to grow and copy.
-  std::vector<HYPRE_Int>& sizes = sizes_;
-  sizes.assign(sys.row_size.begin(), sys.row_size.end());
+  sizes_.assign(sys.row_size.begin(), sys.row_size.end());
   diag_sizes_.resize(rows);
   offd_sizes_.resize(rows);
 #pragma omp parallel for schedule(static)
@@ -307,9 +367,8 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   }
   ISPH_HYPRE(HYPRE_IJMatrixSetDiagOffdSizes(A, diag_sizes_.data(), offd_sizes_.data()));
   ISPH_HYPRE(HYPRE_IJMatrixInitialize(A));
-  std::vector<HYPRE_BigInt>& row_ids = row_ids_;
-  row_ids.resize(rows);
-  for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids[r] = lower + r;
+  row_ids_.resize(rows);
+  for (HYPRE_BigInt r = 0; r < rows; ++r) row_ids_[r] = lower + r;
   // The columns go to hypre as they are when its index type is ours (Debian: 32-bit), else as
   // a widened copy.
   const HYPRE_BigInt* columns = nullptr;
@@ -319,100 +378,105 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
     columns_.assign(sys.column.begin(), sys.column.end());
     columns = columns_.data();
   }
-  ISPH_HYPRE(HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes.data(), row_ids.data(), columns,
-                          sys.value.data()));
+  ISPH_HYPRE(HYPRE_IJMatrixSetValues(A, static_cast<HYPRE_Int>(rows), sizes_.data(), row_ids_.data(),
+                                     columns, sys.value.data()));
   ISPH_HYPRE(HYPRE_IJMatrixAssemble(A));
-  HYPRE_ParCSRMatrix parcsr_A;
-  ISPH_HYPRE(HYPRE_IJMatrixGetObject(A, reinterpret_cast<void**>(&parcsr_A)));
-
-  HYPRE_IJVector b, x;
-  ISPH_HYPRE(HYPRE_IJVectorCreate(comm_, lower, upper, &b));
-  ISPH_HYPRE(HYPRE_IJVectorSetObjectType(b, HYPRE_PARCSR));
-  ISPH_HYPRE(HYPRE_IJVectorInitialize(b));
-  ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data()));
-  ISPH_HYPRE(HYPRE_IJVectorAssemble(b));
-  ISPH_HYPRE(HYPRE_IJVectorCreate(comm_, lower, upper, &x));
-  ISPH_HYPRE(HYPRE_IJVectorSetObjectType(x, HYPRE_PARCSR));
-  ISPH_HYPRE(HYPRE_IJVectorInitialize(x));
-  ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
-  ISPH_HYPRE(HYPRE_IJVectorAssemble(x));
-  HYPRE_ParVector par_b, par_x;
-  ISPH_HYPRE(HYPRE_IJVectorGetObject(b, reinterpret_cast<void**>(&par_b)));
-  ISPH_HYPRE(HYPRE_IJVectorGetObject(x, reinterpret_cast<void**>(&par_x)));
-  stats.transfer_seconds = omp_get_wtime() - t0;
-
-  std::vector<double>& guess = guess_;
-  guess = pressure;
-  auto run_solve = [&] {
-    // HYPRE_ERROR_CONV (the iteration limit reached) is the solver's own business: its residual
-    // is tested below. That bit alone is cleared; any other error is a failure.
-    HYPRE_Int code = HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, parcsr_A, par_b, par_x);
-    if (code & HYPRE_ERROR_CONV) {
-      HYPRE_ClearError(HYPRE_ERROR_CONV);
-      code &= ~HYPRE_ERROR_CONV;
-    }
-    check_hypre(code, "HYPRE_ParCSRBiCGSTABSolve");
-    HYPRE_Int iterations = 0;
-    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetNumIterations(hypre_->krylov, &iterations));
-    HYPRE_Real residual = 0;
-    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(hypre_->krylov, &residual));
-    stats.iterations += iterations;
-    stats.relative_residual = std::max(stats.relative_residual, static_cast<double>(residual));
-  };
-  // Builds a hierarchy for A when due; returns whether the first solve converged.
-  auto first_solve = [&](bool rebuild) {
-    const double t1 = omp_get_wtime();
-    if (rebuild) {
-      release_hierarchy();
-      build_hierarchy();
-      ISPH_HYPRE(HYPRE_BoomerAMGSetup(hypre_->amg, parcsr_A, par_b, par_x));
-      hypre_->hierarchy_matrix = A;
-      hierarchy_unknowns_ = sys.rows();
-      steps_since_rebuild_ = 0;
-      uniform_response_.clear();
-      stats.rebuilt = true;
-    }
-    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetup(hypre_->krylov, parcsr_A, par_b, par_x));  // Krylov work space
-    const double t2 = omp_get_wtime();
-    stats.setup_seconds += t2 - t1;
-    stats.iterations = 0;
-    stats.relative_residual = 0;
-    run_solve();
-    stats.solve_seconds += omp_get_wtime() - t2;
-    return std::isfinite(stats.relative_residual) && stats.relative_residual <= params_.tolerance;
-  };
-  if (!first_solve(rebuild_due(sys.rows())) && !stats.rebuilt) {
-    // A stale hierarchy may be the reason: start again from the same guess with a fresh one.
-    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), guess.data()));
-    first_solve(true);
+  ISPH_HYPRE(HYPRE_IJMatrixGetObject(A, reinterpret_cast<void**>(&hypre_->par_A)));
+  for (HYPRE_IJVector* v : {&hypre_->b, &hypre_->x}) {
+    ISPH_HYPRE(HYPRE_IJVectorCreate(comm_, lower, upper, v));
+    ISPH_HYPRE(HYPRE_IJVectorSetObjectType(*v, HYPRE_PARCSR));
+    ISPH_HYPRE(HYPRE_IJVectorInitialize(*v));
   }
-  stats.first_solve_iterations = stats.iterations;
-  ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
+  set_vector(Vector::rhs, sys.rhs);
+  set_vector(Vector::solution, pressure);
+  ISPH_HYPRE(HYPRE_IJVectorAssemble(hypre_->b));
+  ISPH_HYPRE(HYPRE_IJVectorAssemble(hypre_->x));
+  ISPH_HYPRE(HYPRE_IJVectorGetObject(hypre_->b, reinterpret_cast<void**>(&hypre_->par_b)));
+  ISPH_HYPRE(HYPRE_IJVectorGetObject(hypre_->x, reinterpret_cast<void**>(&hypre_->par_x)));
+}
 
-  // Compatibility. The rows sum to zero, but the matrix is not symmetric, so the source is
-  // compatible only up to an unknown left null vector; pinning p_ref alone would leave that
-  // mismatch as a point source at the reference particle, whose pressure spreads along the
-  // channel in proportion to its length. Solve once more with a uniform unit source g (same
-  // hierarchy), and add the multiple alpha of it that satisfies the reference row's own
-  // equation: then every row holds with the mismatch spread as a uniform source alpha.
-  // The residual of p + alpha g is at most r_p |b| + |alpha| r_g |1|, so g needs only the
-  // relative residual (tol - r_p) |b| / (|alpha| |1|); with alpha small and g warm-started from the
-  // last step that is often met with no iteration at all. alpha is not known before g, so the
-  // last step's |alpha| sets the target and the solve is continued if the bound fails.
-  // g and the last alpha are reset with the hierarchy, and writing a restart resets both
-  // (invalidate), so a restarted run repeats the same solves.
-  const double t3 = omp_get_wtime();
+void PressureSolver::set_vector(Vector which, const std::vector<double>& values) {
+  HYPRE_IJVector v = which == Vector::rhs ? hypre_->b : hypre_->x;
+  ISPH_HYPRE(HYPRE_IJVectorSetValues(v, static_cast<HYPRE_Int>(row_ids_.size()), row_ids_.data(),
+                                     values.data()));
+}
+
+void PressureSolver::get_solution(std::vector<double>& values) {
+  ISPH_HYPRE(HYPRE_IJVectorGetValues(hypre_->x, static_cast<HYPRE_Int>(row_ids_.size()),
+                                     row_ids_.data(), values.data()));
+}
+
+PressureSolver::KrylovResult PressureSolver::krylov_solve() {
+  // HYPRE_ERROR_CONV (the iteration limit reached) is the solver's own business: the caller
+  // tests the residual. That bit alone is cleared; any other error is a failure.
+  HYPRE_Int code = HYPRE_ParCSRBiCGSTABSolve(hypre_->krylov, hypre_->par_A, hypre_->par_b, hypre_->par_x);
+  if (code & HYPRE_ERROR_CONV) {
+    HYPRE_ClearError(HYPRE_ERROR_CONV);
+    code &= ~HYPRE_ERROR_CONV;
+  }
+  check_hypre(code, "HYPRE_ParCSRBiCGSTABSolve");
+  KrylovResult result;
+  HYPRE_Int iterations = 0;
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetNumIterations(hypre_->krylov, &iterations));
+  HYPRE_Real residual = 0;
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABGetFinalRelativeResidualNorm(hypre_->krylov, &residual));
+  result.iterations = iterations;
+  result.relative_residual = residual;
+  return result;
+}
+
+void PressureSolver::set_tolerance(double relative_residual) {
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, relative_residual));
+}
+
+bool PressureSolver::pressure_solve(bool rebuild, std::size_t unknowns, SolveStats& stats) {
+  const double t1 = omp_get_wtime();
+  if (rebuild) {
+    release_hierarchy();
+    build_hierarchy();
+    ISPH_HYPRE(HYPRE_BoomerAMGSetup(hypre_->amg, hypre_->par_A, hypre_->par_b, hypre_->par_x));
+    hypre_->hierarchy_matrix = hypre_->A;
+    hierarchy_unknowns_ = unknowns;
+    steps_since_rebuild_ = 0;
+    uniform_response_.clear();
+    stats.rebuilt = true;
+  }
+  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetup(hypre_->krylov, hypre_->par_A, hypre_->par_b, hypre_->par_x));  // Krylov work space
+  const double t2 = omp_get_wtime();
+  stats.setup_seconds += t2 - t1;
+  const KrylovResult result = krylov_solve();
+  stats.iterations = result.iterations;
+  stats.relative_residual = result.relative_residual;
+  stats.solve_seconds += omp_get_wtime() - t2;
+  return std::isfinite(stats.relative_residual) && stats.relative_residual <= params_.tolerance;
+}
+
+// Compatibility. The rows sum to zero, but the matrix is not symmetric, so the source is
+// compatible only up to an unknown left null vector; pinning p_ref alone would leave that
+// mismatch as a point source at the reference particle, whose pressure spreads along the
+// channel in proportion to its length. Solve once more with a uniform unit source g (same
+// hierarchy), and add the multiple alpha of it that satisfies the reference row's own
+// equation: then every row holds with the mismatch spread as a uniform source alpha.
+// The residual of p + alpha g is at most r_p |b| + |alpha| r_g |1|, so g needs only the
+// relative residual (tol - r_p) |b| / (|alpha| |1|); with alpha small and g warm-started from the
+// last step that is often met with no iteration at all. alpha is not known before g, so the
+// last step's |alpha| sets the target and the solve is continued if the bound fails.
+// g and the last alpha are reset with the hierarchy, and writing a restart resets both
+// (invalidate), so a restarted run repeats the same solves.
+void PressureSolver::spread_incompatible_source(const PressureSystem& sys, std::vector<double>& pressure,
+                                                SolveStats& stats) {
+  const std::size_t rows = sys.rows();
+  const HYPRE_BigInt lower = sys.first_row, upper = sys.first_row + static_cast<HYPRE_BigInt>(rows) - 1;
   double first_residual = stats.relative_residual;
   if (uniform_response_.size() != pressure.size()) {
     uniform_response_.assign(rows, 0.0);
     last_alpha_ = 0;
   }
   // The uniform source acts on the divergence rows only (wall extrapolation rows have none).
-  std::vector<double>& ones = ones_;
-  ones.assign(sys.source_row.begin(), sys.source_row.end());
-  if (sys.reference_row >= 0) ones[sys.reference_row] = 0.0;
+  ones_.assign(sys.source_row.begin(), sys.source_row.end());
+  if (sys.reference_row >= 0) ones_[sys.reference_row] = 0.0;
   double source_rows = 0;
-  for (double w : ones) source_rows += w;
+  for (double w : ones_) source_rows += w;
   MPI_Allreduce(MPI_IN_PLACE, &source_rows, 1, MPI_DOUBLE, MPI_SUM, comm_);
   double rhs_norm = 0;
   for (double v : sys.rhs) rhs_norm += v * v;
@@ -420,7 +484,7 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   rhs_norm = std::sqrt(rhs_norm);
   const double ones_norm = std::sqrt(source_rows);
   share_reference_equation(sys);
-  ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data()));
+  set_vector(Vector::rhs, ones_);
   double alpha = 0, response_residual = 0;
   auto uniform_solve = [&](double alpha_scale) {
     // What is left of the tolerance after the first solve, with a margin for a changing alpha.
@@ -429,12 +493,12 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
         alpha_scale > 0 ? std::clamp(0.5 * budget * rhs_norm / (alpha_scale * ones_norm),
                                      1e-3 * params_.tolerance, 1e-2)
                         : params_.tolerance;
-    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, target));
-    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data()));
-    stats.relative_residual = 0;
-    run_solve();
-    response_residual = stats.relative_residual;
-    ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), uniform_response_.data()));
+    set_tolerance(target);
+    set_vector(Vector::solution, uniform_response_);
+    const KrylovResult result = krylov_solve();
+    stats.iterations += result.iterations;
+    response_residual = result.relative_residual;
+    get_solution(uniform_response_);
     // The reference row's equation applied to p and g, each rank adding the columns it holds.
     double row_of[2] = {0, 0};
     for (std::size_t e = 2; e < reference_terms_.size(); e += 2) {
@@ -454,34 +518,52 @@ SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>&
   if (!(combined_residual() <= params_.tolerance)) {
     // The first solve left too little of the tolerance for g: continue it (warm) to a quarter
     // of the tolerance, then solve for g once more.
-    ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), sys.rhs.data()));
-    ISPH_HYPRE(HYPRE_IJVectorSetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
-    ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, 0.25 * params_.tolerance));
-    stats.relative_residual = 0;
-    run_solve();
-    first_residual = stats.relative_residual;
-    ISPH_HYPRE(HYPRE_IJVectorGetValues(x, static_cast<HYPRE_Int>(rows), row_ids.data(), pressure.data()));
-    ISPH_HYPRE(HYPRE_IJVectorSetValues(b, static_cast<HYPRE_Int>(rows), row_ids.data(), ones.data()));
+    set_vector(Vector::rhs, sys.rhs);
+    set_vector(Vector::solution, pressure);
+    set_tolerance(0.25 * params_.tolerance);
+    const KrylovResult result = krylov_solve();
+    stats.iterations += result.iterations;
+    first_residual = result.relative_residual;
+    get_solution(pressure);
+    set_vector(Vector::rhs, ones_);
     uniform_solve(std::fabs(alpha));
   }
-  ISPH_HYPRE(HYPRE_ParCSRBiCGSTABSetTol(hypre_->krylov, params_.tolerance));
+  set_tolerance(params_.tolerance);
   for (std::size_t r = 0; r < pressure.size(); ++r) pressure[r] += alpha * uniform_response_[r];
   stats.uniform_source = last_alpha_ = alpha;
   stats.relative_residual = combined_residual();
-  const double t4 = omp_get_wtime();
-  stats.solve_seconds += t4 - t3;
   stats.converged = std::isfinite(stats.relative_residual) &&
                     stats.relative_residual <= params_.tolerance && std::isfinite(alpha);
+}
+
+SolveStats PressureSolver::solve(const PressureSystem& sys, std::vector<double>& pressure) {
+  if (pressure.size() != sys.rows()) throw std::logic_error("pressure vector of the wrong size");
+  SolveStats stats;
+  const double t0 = omp_get_wtime();
+  load_system(sys, pressure);
+  stats.transfer_seconds = omp_get_wtime() - t0;
+
+  guess_ = pressure;
+  if (!pressure_solve(rebuild_due(sys.rows()), sys.rows(), stats) && !stats.rebuilt) {
+    // A stale hierarchy may be the reason: start again from the same guess with a fresh one.
+    set_vector(Vector::solution, guess_);
+    pressure_solve(true, sys.rows(), stats);
+  }
+  stats.first_solve_iterations = stats.iterations;
+  get_solution(pressure);
+
+  const double t3 = omp_get_wtime();
+  spread_incompatible_source(sys, pressure, stats);
+  const double t4 = omp_get_wtime();
+  stats.solve_seconds += t4 - t3;
+
   if (stats.rebuilt) iterations_after_rebuild_ = stats.first_solve_iterations;
   last_iterations_ = stats.first_solve_iterations;
   ++steps_since_rebuild_;
-  ISPH_HYPRE(HYPRE_IJVectorDestroy(b));
-  ISPH_HYPRE(HYPRE_IJVectorDestroy(x));
-  if (A != hypre_->hierarchy_matrix) HYPRE_IJMatrixDestroy(A);
+  release_system();
   if (!stats.converged) invalidate();
   stats.transfer_seconds += omp_get_wtime() - t4;
   return stats;
 }
 
 }  // namespace isph
-

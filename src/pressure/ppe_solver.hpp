@@ -145,9 +145,25 @@ public:
 
 private:
   struct Hypre;  // hypre objects (matrices, vectors, solvers) kept between steps
+  enum class Vector { rhs, solution };
+  struct KrylovResult {
+    int iterations = 0;
+    double relative_residual = 0;
+  };
+  // The parts of solve(), in order.
+  void load_system(const PressureSystem& system, const std::vector<double>& pressure);
+  bool pressure_solve(bool rebuild, std::size_t unknowns, SolveStats& stats);
+  void spread_incompatible_source(const PressureSystem& system, std::vector<double>& pressure,
+                                  SolveStats& stats);
+  void release_system();
+  // Their tools.
   void build_hierarchy();
   void release_hierarchy();
   void share_reference_equation(const PressureSystem& system);
+  void set_vector(Vector which, const std::vector<double>& values);
+  void get_solution(std::vector<double>& values);
+  void set_tolerance(double relative_residual);
+  KrylovResult krylov_solve();
 
   MPI_Comm comm_;
   PpeParams params_;

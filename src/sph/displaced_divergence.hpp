@@ -28,35 +28,37 @@ namespace isph {
 template <class K>
 void displaced_velocity_divergence(const ScaledKernel<K>&, const NeighbourList& list,
                                    const std::vector<double>& u, const std::vector<double>& v,
-                                   double shift, const std::vector<double>& volume,
-                                   const std::vector<double>& h, bool renormalise,
+                                   double shift, const std::vector<double>& volume_field,
+                                   const std::vector<double>& h_field, bool renormalise,
                                    std::vector<double>& div) {
   const std::size_t n = list.rows();
   div.resize(n);
+  visit_resolution(h_field, volume_field, [&](auto h, auto volume) {
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    double mxx = 0, mxy = 0, myy = 0, gxx = 0, gxy = 0, gyx = 0, gyy = 0;
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const std::int32_t b = list.index[k];
-      const double du = u[a] - u[b], dv = v[a] - v[b];
-      const double dx = list.dx[k] + shift * du, dy = list.dy[k] + shift * dv;
-      const double F = volume[b] * ScaledKernel<K>{pair_smoothing_length(h[a], h[b])}.F(std::sqrt(dx * dx + dy * dy));
-      mxx += F * dx * dx;
-      mxy += F * dx * dy;
-      myy += F * dy * dy;
-      gxx += du * F * dx;
-      gxy += du * F * dy;
-      gyx += dv * F * dx;
-      gyy += dv * F * dy;
+    for (std::size_t a = 0; a < n; ++a) {
+      double mxx = 0, mxy = 0, myy = 0, gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        const double du = u[a] - u[b], dv = v[a] - v[b];
+        const double dx = list.dx[k] + shift * du, dy = list.dy[k] + shift * dv;
+        const double F = volume[b] * ScaledKernel<K>{pair_smoothing_length(h[a], h[b])}.F(std::sqrt(dx * dx + dy * dy));
+        mxx += F * dx * dx;
+        mxy += F * dx * dy;
+        myy += F * dy * dy;
+        gxx += du * F * dx;
+        gxy += du * F * dy;
+        gyx += dv * F * dx;
+        gyy += dv * F * dy;
+      }
+      if (!renormalise) {
+        div[a] = -(gxx + gyy);
+        continue;
+      }
+      double lxx, lxy, lyy;
+      invert_moment_matrix(-mxx, -mxy, -myy, lxx, lxy, lyy);
+      div[a] = -(lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
     }
-    if (!renormalise) {
-      div[a] = -(gxx + gyy);
-      continue;
-    }
-    double lxx, lxy, lyy;
-    invert_moment_matrix(-mxx, -mxy, -myy, lxx, lxy, lyy);
-    div[a] = -(lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
-  }
+  });
 }
 
 }  // namespace isph

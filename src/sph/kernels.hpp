@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "input/parameters.hpp"
@@ -105,12 +106,24 @@ private:
 
 /// Fills list.F = (1/r) dW/dr at h_ab for every pair (Eq. 2 differentiated).
 template <class K>
-void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h, NeighbourList& list) {
+void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h_field, NeighbourList& list) {
   const std::size_t rows = list.rows();
+  visit_values(h_field, [&](auto h) {
+    if constexpr (std::is_same_v<decltype(h), UniformValue>) {
+      // One h: a flat loop over the pairs, which the compiler vectorises.
+      const ScaledKernel<K> kernel{h[0]};
+      const std::size_t pairs = list.index.size();
+      const double* r2 = list.r2.data();
+      double* F = list.F.data();
+#pragma omp parallel for simd schedule(static)
+      for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
+    } else {
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < rows; ++a)
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
-      list.F[k] = ScaledKernel<K>{pair_smoothing_length(h[a], h[list.index[k]])}.F(std::sqrt(list.r2[k]));
+      for (std::size_t a = 0; a < rows; ++a)
+        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
+          list.F[k] = ScaledKernel<K>{pair_smoothing_length(h[a], h[list.index[k]])}.F(std::sqrt(list.r2[k]));
+    }
+  });
 }
 
 }  // namespace isph

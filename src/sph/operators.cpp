@@ -5,41 +5,43 @@
 namespace isph {
 
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
-                         const std::vector<double>& v, const std::vector<double>& volume,
+                         const std::vector<double>& v, const std::vector<double>& volume_field,
                          std::vector<double>& div, const Renormalisation* L) {
   const std::size_t n = list.rows();
   div.resize(n);
-  if (L) {
-    // div u = trace(L_a G_a), G_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
+  visit_values(volume_field, [&](auto volume) {
+    if (L) {
+      // div u = trace(L_a G_a), G_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
+#pragma omp parallel for schedule(static)
+      for (std::size_t a = 0; a < n; ++a) {
+        double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+          const std::int32_t b = list.index[k];
+          const double vf = volume[b] * list.F[k];
+          const double du = (u[a] - u[b]) * vf, dv = (v[a] - v[b]) * vf;
+          gxx += du * list.dx[k];
+          gxy += du * list.dy[k];
+          gyx += dv * list.dx[k];
+          gyy += dv * list.dy[k];
+        }
+        div[a] = -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
+      }
+      return;
+    }
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
-      double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+      double s = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
-        const double vf = volume[b] * list.F[k];
-        const double du = (u[a] - u[b]) * vf, dv = (v[a] - v[b]) * vf;
-        gxx += du * list.dx[k];
-        gxy += du * list.dy[k];
-        gyx += dv * list.dx[k];
-        gyy += dv * list.dy[k];
+        s += volume[b] * list.F[k] * ((u[a] - u[b]) * list.dx[k] + (v[a] - v[b]) * list.dy[k]);
       }
-      div[a] = -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
+      div[a] = -s;
     }
-    return;
-  }
-#pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    double s = 0;
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const std::int32_t b = list.index[k];
-      s += volume[b] * list.F[k] * ((u[a] - u[b]) * list.dx[k] + (v[a] - v[b]) * list.dy[k]);
-    }
-    div[a] = -s;
-  }
+  });
 }
 
 void pressure_gradient(const NeighbourList& list, const std::vector<double>& p,
-                       const std::vector<double>& volume, double density, std::vector<double>& gx,
+                       const std::vector<double>& volume_field, double density, std::vector<double>& gx,
                        std::vector<double>& gy, GradientForm form, const Renormalisation* L) {
   const std::size_t n = list.rows();
   gx.resize(n);
@@ -47,40 +49,45 @@ void pressure_gradient(const NeighbourList& list, const std::vector<double>& p,
   const double inv_density = 1.0 / density;
   // (p_a + p_b) or (p_b - p_a): the same loop with the sign of p_a flipped.
   const double own = form == GradientForm::symmetric ? 1.0 : -1.0;
+  visit_values(volume_field, [&](auto volume) {
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    double sx = 0, sy = 0;
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const std::int32_t b = list.index[k];
-      const double w = volume[b] * (own * p[a] + p[b]) * list.F[k];
-      sx += w * list.dx[k];
-      sy += w * list.dy[k];
+    for (std::size_t a = 0; a < n; ++a) {
+      double sx = 0, sy = 0;
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        const double w = volume[b] * (own * p[a] + p[b]) * list.F[k];
+        sx += w * list.dx[k];
+        sy += w * list.dy[k];
+      }
+      if (L) L->apply(a, sx, sy);
+      gx[a] = inv_density * sx;
+      gy[a] = inv_density * sy;
     }
-    if (L) L->apply(a, sx, sy);
-    gx[a] = inv_density * sx;
-    gy[a] = inv_density * sy;
-  }
+  });
 }
 
 void scalar_laplacian(const NeighbourList& list, const std::vector<double>& f,
-                      const std::vector<double>& volume, const std::vector<double>& h,
+                      const std::vector<double>& volume_field, const std::vector<double>& h_field,
                       double density, double eta2_factor, std::vector<double>& lap,
                       const Renormalisation* L) {
   const std::size_t n = list.rows();
   lap.resize(n);
+  const double inv_density = 1.0 / density;
+  visit_resolution(h_field, volume_field, [&](auto h, auto volume) {
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < n; ++a) {
-    double s = 0;
-    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-      const std::int32_t b = list.index[k];
-      const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(h[a], h[b]));
-      const double w = L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
-                                                      list.r2[k], eta2, volume[b], density)
-                         : laplacian_weight(list.F[k], list.r2[k], eta2, volume[b], density);
-      s += w * (f[a] - f[b]);
+    for (std::size_t a = 0; a < n; ++a) {
+      double s = 0;
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(h[a], h[b]));
+        const double w = L ? corrected_laplacian_weight(*L, a, list.dx[k], list.dy[k], list.F[k],
+                                                        list.r2[k], eta2, volume[b], inv_density)
+                           : laplacian_weight(list.F[k], list.r2[k], eta2, volume[b], inv_density);
+        s += w * (f[a] - f[b]);
+      }
+      lap[a] = s;
     }
-    lap[a] = s;
-  }
+  });
 }
 
 namespace {
@@ -116,20 +123,22 @@ public:
     const std::size_t n = list.rows();
     ax.resize(n);
     ay.resize(n);
+    visit_resolution(s.h, s.volume, [&](auto h, auto volume) {
 #pragma omp parallel for schedule(static)
-    for (std::size_t a = 0; a < n; ++a) {
-      double sx = 0, sy = 0;
-      if (s.kind[a] == Kind::fluid) {
-        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-          const std::int32_t b = list.index[k];
-          const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(s.h[a], s.h[b]));
-          Pair::add(nu_ * s.volume[b], eta2, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k],
-                    list.r2[k], list.F[k], sx, sy);
+      for (std::size_t a = 0; a < n; ++a) {
+        double sx = 0, sy = 0;
+        if (s.kind[a] == Kind::fluid) {
+          for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+            const std::int32_t b = list.index[k];
+            const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
+            Pair::add(nu_ * volume[b], eta2, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k],
+                      list.r2[k], list.F[k], sx, sy);
+          }
         }
+        ax[a] = sx;
+        ay[a] = sy;
       }
-      ax[a] = sx;
-      ay[a] = sy;
-    }
+    });
   }
 
   void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double volume_b,

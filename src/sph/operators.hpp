@@ -38,19 +38,20 @@ void pressure_gradient(const NeighbourList& list, const std::vector<double>& p,
 /// eta_ab^2 of the pair: eta2_factor h_ab^2.
 inline double pair_eta2(double eta2_factor, double h_ab) { return eta2_factor * h_ab * h_ab; }
 
-/// The Laplacian weight A_ab of Eq. 13 for one pair (V_b: the neighbour's volume).
-inline double laplacian_weight(double F, double r2, double eta2, double volume_b, double density) {
-  return 2.0 * volume_b / density * F * r2 / (r2 + eta2);
+/// The Laplacian weight A_ab of Eq. 13 for one pair (V_b: the neighbour's volume; 1 / rho
+/// passed in so that the pair loop holds one division, not two).
+inline double laplacian_weight(double F, double r2, double eta2, double volume_b, double inv_density) {
+  return 2.0 * volume_b * inv_density * F * r2 / (r2 + eta2);
 }
 
 /// The same weight with the renormalised kernel gradient: r_ab . grad_a W_ab = F r^2 becomes
 /// r_ab . L_a grad_a W_ab (Eq. 13 with the corrected gradient; the plain weight where L = I).
 inline double corrected_laplacian_weight(const Renormalisation& L, std::size_t a, double dx,
                                          double dy, double F, double r2, double eta2,
-                                         double volume_b, double density) {
+                                         double volume_b, double inv_density) {
   double gx = F * dx, gy = F * dy;
   L.apply(a, gx, gy);
-  return 2.0 * volume_b / density * (dx * gx + dy * gy) / (r2 + eta2);
+  return 2.0 * volume_b * inv_density * (dx * gx + dy * gy) / (r2 + eta2);
 }
 
 /// Eq. 13 applied to a scalar field (used by tests and diagnostics; the PPE assembles the

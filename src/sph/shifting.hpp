@@ -2,7 +2,7 @@
 // the distribution stays near-uniform. Pure projection ISPH (the paper's scheme) only keeps the
 // velocity divergence-free, not the particle spacing: at a stagnation point the incoming column
 // of particles compresses (to well under dr in front of the cylinder by t = 1) and is pushed
-// through the wall (run/scheme_variants shows the resulting blow-ups). Two laws (sph/shifting.cpp):
+// through the wall (studies/scheme_variants shows the resulting blow-ups). Two laws (sph/shifting.cpp):
 //   Xu, Stansby & Laurence (2009), J. Comput. Phys. 228, Eq. (23):
 //     dr_a = C alpha sum_b (rbar_a^2 / r_ab^2) n_ab,  alpha = max|u| dt,  rbar_a the mean
 //     neighbour distance, n_ab = r_ab / r_ab;

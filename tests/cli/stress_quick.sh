@@ -4,14 +4,14 @@
 # perturbed by 0.2 dr run, CFL 0.8 is caught as a blow-up, and every run logs quality.csv.
 # Then the long run's quick version (run/stress --quick --long): stopped by --wall-limit after
 # its first step, continued by the same command to its end, and its table of windows written.
-# Usage: stress_quick.sh ISPH SOURCE_DIR
+# Usage: stress_quick.sh BUILD_DIR SOURCE_DIR
 set -u
-isph=$1
+build=$1
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
-ISPH="$isph" bash "$src/run/stress" --quick --out "$work" -- scheme.scheme=modern >"$work/log" 2>&1 ||
+ISPH_BUILD="$build" bash "$src/run/stress" --quick --out "$work" -- scheme.scheme=modern >"$work/log" 2>&1 ||
   { echo "FAIL: run/stress --quick exited non-zero"; cat "$work/log"; fail=1; }
 table="$work/stress.md"
 [ -f "$table" ] || { echo "FAIL: no stress.md"; cat "$work/log"; exit 1; }
@@ -25,12 +25,12 @@ for dir in "$work"/*/; do
   [ -s "$dir/quality.csv" ] || { echo "FAIL: no quality.csv in $dir"; fail=1; }
 done
 long=$work/long
-ISPH="$isph" bash "$src/run/stress" --quick --long --wall-limit 1e-6 --out "$long" -- scheme.scheme=modern >"$long.log1" 2>&1 ||
+ISPH_BUILD="$build" bash "$src/run/stress" --quick --long --wall-limit 1e-6 --out "$long" -- scheme.scheme=modern >"$long.log1" 2>&1 ||
   { echo "FAIL: run/stress --quick --long --wall-limit exited non-zero"; cat "$long.log1"; fail=1; }
 grep -q "stopped at the wall limit at t = 0.0 .*the same command continues it" "$long.log1" ||
   { echo "FAIL: the long run was not reported stopped at the wall limit"; cat "$long.log1"; fail=1; }
 [ -f "$long/square_re100_t520/long_run.md" ] && { echo "FAIL: a table of part of a run was written"; fail=1; }
-ISPH="$isph" bash "$src/run/stress" --quick --long --out "$long" -- scheme.scheme=modern >"$long.log2" 2>&1 ||
+ISPH_BUILD="$build" bash "$src/run/stress" --quick --long --out "$long" -- scheme.scheme=modern >"$long.log2" 2>&1 ||
   { echo "FAIL: run/stress --quick --long exited non-zero"; cat "$long.log2"; fail=1; }
 grep -q "continuing .* from its restart.h5" "$long.log2" || { echo "FAIL: the long run was not continued"; fail=1; }
 lrun=$long/square_re100_t520

@@ -1,8 +1,10 @@
 // Kernels (Eq. 2): normalisation in the continuum and on a lattice, and the gradient identity
-// sum_b V r_ab (x) grad_a W_ab = -I on an interior lattice point. Floating-point traps are on:
-// a division by zero or NaN inside a kernel fails the test.
+// sum_b V r_ab (x) grad_a W_ab = -I on an interior lattice point. Floating-point traps are on
+// in every test (tests/test_main.cpp): a division by zero or NaN inside a kernel fails it; the
+// first test here checks that they are.
 #include <fenv.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 
@@ -10,12 +12,16 @@
 
 using namespace isph;
 
-namespace {
+TEST(FloatingPointTraps, AreOnInEveryThread) {
+  const int wanted = FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW;
+  int threads_without = 0;
+#pragma omp parallel reduction(+ : threads_without)
+  threads_without += (fegetexcept() & wanted) != wanted;
+  EXPECT_EQ(threads_without, 0);
+  EXPECT_EQ(fegetexcept() & wanted, wanted);
+}
 
-struct FpTraps {
-  FpTraps() { feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW); }
-  ~FpTraps() { fedisableexcept(FE_ALL_EXCEPT); }
-};
+namespace {
 
 template <class K>
 double continuum_integral(double h) {
@@ -67,7 +73,6 @@ void lattice_sums(double h_over_dr, double& sum_w, double moment[2][2]) {
 
 template <class K>
 void check_kernel(double h_over_dr, double lattice_tolerance, double wide_tolerance) {
-  FpTraps traps;
   EXPECT_NEAR(continuum_integral<K>(0.13), 1.0, 1e-8);
   EXPECT_LT(max_gradient_mismatch<K>(0.13), 1e-6);
   ScaledKernel<K> k{0.13};

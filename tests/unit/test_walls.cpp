@@ -198,7 +198,7 @@ TEST(WallPressure, PressureRowsEliminateInterpolatedDummiesExactly) {
     for (std::int64_t k = c.list.offset[a]; k < c.list.offset[a + 1]; ++k) {
       const auto b = c.list.index[k];
       with_partner += s.partner[b] >= 0;
-      direct -= laplacian_weight(c.list.F[k], c.list.r2[k], eta2, dr * dr, rho) * (s.p[a] - s.p[b]);
+      direct -= laplacian_weight(c.list.F[k], c.list.r2[k], eta2, dr * dr, 1.0 / rho) * (s.p[a] - s.p[b]);
     }
     worst = std::max(worst, std::fabs(assembled - direct) / (std::fabs(direct) + 1.0));
     ++checked;

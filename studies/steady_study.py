@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Replays the steady-state stop on recorded force histories (forces.csv of finished runs).
 
-Usage: postproc/steady_study.py CAP FORCES_CSV...
+Usage: studies/steady_study.py CAP FORCES_CSV...
 For each history: the first time at which two successive 5-unit windows of Cd, Cl, U_b and F_e
 agree either to 0.1 % (the solver's rule, diagnostics/steady_state.hpp) or to within two
 standard errors of their difference, the standard errors from 5 batch means per window, where

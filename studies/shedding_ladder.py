@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Vortex shedding against resolution: one row per rung of run/shedding_ladder (the coarsest
+"""Vortex shedding against resolution: one row per rung of studies/shedding_ladder (the coarsest
 rung first, each later one started from the state of the one before), with the Strouhal number
 of the lift, the mean and rms of Cd and the rms of Cl over each run's averaging window
 (force_stats.txt from isph-forces), and the change of St from the rung before.
@@ -13,6 +13,7 @@ import io
 import os
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "postproc"))
 from run_files import key_values, run_status, run_wall, write_atomically
 
 
