@@ -1,6 +1,7 @@
 #include "particles/particle_store.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <stdexcept>
 
 #include "util/memory.hpp"
@@ -10,6 +11,9 @@ namespace isph {
 namespace {
 template <class T>
 void permute(std::vector<T>& field, const std::vector<std::int32_t>& order) {
+  // A field of one value (h, V and m on a uniform set) is its own permutation; the scan stops
+  // at the first difference otherwise.
+  if (std::adjacent_find(field.begin(), field.end(), std::not_equal_to<T>()) == field.end()) return;
   std::vector<T> sorted(field.size());
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = field[order[i]];

@@ -134,7 +134,7 @@ void laplacian_row(const NeighbourList& list, const ParticleStore& s, H h, V vol
                    double eta2_factor, const PressureSystem& sys, const Renormalisation* L,
                    RowEquation& row) {
   const double inv_density = 1.0 / density;
-  double offset_source = 0;
+  double offset_source = 0, diagonal = 0;  // locals: row.entries grows in the loop
   for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
     const std::int32_t b = list.index[k];
     const double eta2 = pair_eta2(eta2_factor, pair_smoothing_length(h[a], h[b]));
@@ -146,20 +146,21 @@ void laplacian_row(const NeighbourList& list, const ParticleStore& s, H h, V vol
     if (tied) offset_source += w * dummy_offset[b];
     if (tied && s.partner[b] >= 0) {
       // ... or the pressure interpolated between two edge particles (at_dummy_source).
-      row.diagonal += w;
+      diagonal += w;
       const double share[2] = {s.owner_weight[b], 1 - s.owner_weight[b]};
       const std::int32_t edge_column[2] = {sys.column_of[s.owner[b]], sys.column_of[s.partner[b]]};
       for (int e = 0; e < 2; ++e) {
-        if (edge_column[e] == own_column) row.diagonal -= w * share[e];
+        if (edge_column[e] == own_column) diagonal -= w * share[e];
         else row.entries.emplace_back(edge_column[e], -w * share[e]);
       }
       continue;
     }
     const std::int32_t b_column = tied ? sys.column_of[s.owner[b]] : sys.column_of[b];
     if (b_column == own_column) continue;  // p_a - p_a: no coupling
-    row.diagonal += w;
+    diagonal += w;
     row.entries.emplace_back(b_column, -w);
   }
+  row.diagonal = diagonal;
   row.rhs = -divergence[a] / dt + offset_source;
   row.source = true;
 }
