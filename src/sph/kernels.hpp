@@ -104,19 +104,24 @@ private:
   KernelType type_;
 };
 
+/// list.F for one h: a flat loop over the pairs, which the compiler vectorises (kept out of
+/// the visitor's lambda, where it does not).
+template <class K>
+void fill_uniform_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list) {
+  const std::size_t pairs = list.index.size();
+  const double* r2 = list.r2.data();
+  double* F = list.F.data();
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
+}
+
 /// Fills list.F = (1/r) dW/dr at h_ab for every pair (Eq. 2 differentiated).
 template <class K>
 void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h_field, NeighbourList& list) {
   const std::size_t rows = list.rows();
   visit_values(h_field, [&](auto h) {
     if constexpr (std::is_same_v<decltype(h), UniformValue>) {
-      // One h: a flat loop over the pairs, which the compiler vectorises.
-      const ScaledKernel<K> kernel{h[0]};
-      const std::size_t pairs = list.index.size();
-      const double* r2 = list.r2.data();
-      double* F = list.F.data();
-#pragma omp parallel for simd schedule(static)
-      for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
+      fill_uniform_kernel_gradients(ScaledKernel<K>{h[0]}, list);
     } else {
 #pragma omp parallel for schedule(static)
       for (std::size_t a = 0; a < rows; ++a)
