@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -110,13 +111,61 @@ struct PairArrays {
     resize_with_headroom(r2, size);
   }
 };
+
+// The pairs of rows first .. last-1 appended to `out` (row counts to `count`); returns the
+// number of pairs. A function template of its own (not a lambda), so that the compiler keeps
+// the arrays in registers in the candidate loop.
+template <class H>
+std::size_t collect_row_pairs(const CellList& cells, const DomainBox& box, const double* x,
+                              const double* y, H h, double support_over_h, std::size_t first,
+                              std::size_t last, std::int32_t* count, PairArrays& out) {
+  const std::int32_t* members = cells.cell_particles().data();
+  // (support x h_ab)^2, one number on a uniform set.
+  double uniform_radius2 = 0;
+  if constexpr (std::is_same_v<H, UniformValue>)
+    uniform_radius2 = (support_over_h * h[0]) * (support_over_h * h[0]);
+  auto pair_radius2 = [&](std::size_t a, std::int32_t b) {
+    if constexpr (std::is_same_v<H, UniformValue>) {
+      return uniform_radius2;
+    } else {
+      const double radius = support_over_h * pair_smoothing_length(h[a], h[b]);
+      return radius * radius;
+    }
+  };
+  std::size_t k = 0;
+  for (std::size_t a = first; a < last; ++a) {
+    int begin[9], end[9];
+    const int m = cells.neighbour_stretches(cells.cell_of(x[a], y[a]), begin, end);
+    std::size_t candidates = 0;
+    for (int s = 0; s < m; ++s) candidates += end[s] - begin[s];
+    out.make_room(k + candidates);
+    const std::size_t row_start = k;
+    for (int s = 0; s < m; ++s) {
+      for (int j = begin[s]; j < end[s]; ++j) {
+        const std::int32_t b = members[j];
+        if (static_cast<std::size_t>(b) == a) continue;
+        const double dx = box.wrap_dx(x[a] - x[b]);
+        const double dy = box.wrap_dy(y[a] - y[b]);
+        const double r2 = dx * dx + dy * dy;
+        if (r2 < pair_radius2(a, b)) {
+          out.index[k] = b;
+          out.dx[k] = dx;
+          out.dy[k] = dy;
+          out.r2[k] = r2;
+          ++k;
+        }
+      }
+    }
+    count[a] = static_cast<std::int32_t>(k - row_start);
+  }
+  return k;
+}
 }  // namespace
 
 void build_neighbour_list(const CellList& cells, const DomainBox& box, const std::vector<double>& x,
-                          const std::vector<double>& y, const std::vector<double>& h_field,
+                          const std::vector<double>& y, const std::vector<double>& h,
                           double support_over_h, NeighbourList& list, std::size_t rows) {
   const std::size_t n = std::min(rows, x.size());
-  const auto& members = cells.cell_particles();
   std::vector<std::int32_t>& count = list.row_count;
   count.resize(n);
   list.offset.resize(n + 1);
@@ -125,60 +174,36 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
   // the offsets are summed and the other threads copy their pairs in behind. Every row is
   // written by one thread only, in the cell order of neighbour_cells, so the list is the same
   // for any number of threads.
-  visit_values(h_field, [&](auto h) {
 #pragma omp parallel
-    {
-      const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
+  {
+    const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
 #pragma omp single
-      list.thread_pairs.resize(threads);
-      NeighbourList::PairBuffer& buffer = list.thread_pairs[thread];
-      PairArrays out = thread == 0 ? PairArrays{list.index, list.dx, list.dy, list.r2}
-                                   : PairArrays{buffer.index, buffer.dx, buffer.dy, buffer.r2};
-      const std::size_t first = n * thread / threads, last = n * (thread + 1) / threads;
-      std::size_t k = 0;
-      for (std::size_t a = first; a < last; ++a) {
-        int begin[9], end[9];
-        const int m = cells.neighbour_stretches(cells.cell_of(x[a], y[a]), begin, end);
-        std::size_t candidates = 0;
-        for (int s = 0; s < m; ++s) candidates += end[s] - begin[s];
-        out.make_room(k + candidates);
-        const std::size_t row_start = k;
-        for (int s = 0; s < m; ++s) {
-          for (int j = begin[s]; j < end[s]; ++j) {
-            const std::int32_t b = members[j];
-            if (static_cast<std::size_t>(b) == a) continue;
-            const double dx = box.wrap_dx(x[a] - x[b]);
-            const double dy = box.wrap_dy(y[a] - y[b]);
-            const double r2 = dx * dx + dy * dy;
-            const double radius = support_over_h * pair_smoothing_length(h[a], h[b]);
-            if (r2 < radius * radius) {
-              out.index[k] = b;
-              out.dx[k] = dx;
-              out.dy[k] = dy;
-              out.r2[k] = r2;
-              ++k;
-            }
-          }
-        }
-        count[a] = static_cast<std::int32_t>(k - row_start);
-      }
+    list.thread_pairs.resize(threads);
+    NeighbourList::PairBuffer& buffer = list.thread_pairs[thread];
+    PairArrays out = thread == 0 ? PairArrays{list.index, list.dx, list.dy, list.r2}
+                                 : PairArrays{buffer.index, buffer.dx, buffer.dy, buffer.r2};
+    const std::size_t first = n * thread / threads, last = n * (thread + 1) / threads;
+    std::size_t k = 0;
+    visit_values(h, [&](auto h_of) {
+      k = collect_row_pairs(cells, box, x.data(), y.data(), h_of, support_over_h, first, last,
+                            count.data(), out);
+    });
 #pragma omp barrier
 #pragma omp single
-      {
-        list.offset[0] = 0;
-        for (std::size_t a = 0; a < n; ++a) list.offset[a + 1] = list.offset[a] + count[a];
-        PairArrays{list.index, list.dx, list.dy, list.r2}.resize(list.offset[n]);
-        resize_with_headroom(list.F, list.offset[n]);
-      }
-      if (thread > 0 && k > 0) {
-        const std::int64_t at = list.offset[first];
-        std::copy_n(buffer.index.begin(), k, list.index.begin() + at);
-        std::copy_n(buffer.dx.begin(), k, list.dx.begin() + at);
-        std::copy_n(buffer.dy.begin(), k, list.dy.begin() + at);
-        std::copy_n(buffer.r2.begin(), k, list.r2.begin() + at);
-      }
+    {
+      list.offset[0] = 0;
+      for (std::size_t a = 0; a < n; ++a) list.offset[a + 1] = list.offset[a] + count[a];
+      PairArrays{list.index, list.dx, list.dy, list.r2}.resize(list.offset[n]);
+      resize_with_headroom(list.F, list.offset[n]);
     }
-  });
+    if (thread > 0 && k > 0) {
+      const std::int64_t at = list.offset[first];
+      std::copy_n(buffer.index.begin(), k, list.index.begin() + at);
+      std::copy_n(buffer.dx.begin(), k, list.dx.begin() + at);
+      std::copy_n(buffer.dy.begin(), k, list.dy.begin() + at);
+      std::copy_n(buffer.r2.begin(), k, list.r2.begin() + at);
+    }
+  }
   std::fill(list.F.begin(), list.F.end(), 0.0);
 }
 
