@@ -22,6 +22,18 @@ UNIFORM_D40 = {
 }
 
 
+def resolution_label(run_dir):
+    """'graded D/10-D/20-D/40' from the run's parameters.nml: the spacing per diameter by level."""
+    values = {}
+    with open(os.path.join(run_dir, "parameters.nml")) as f:
+        for line in f:
+            m = re.match(r"\s*(\w+)\s*=\s*([-+0-9.eE]+)\s*$", line)
+            if m:
+                values[m.group(1)] = float(m.group(2))
+    per_d = values["diameter"] / values["dr"]
+    return "graded " + "-".join(f"D/{per_d * 2 ** level:g}" for level in range(int(values.get("levels", 0)) + 1))
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -30,7 +42,7 @@ def main():
           "|---|---|---|---|---|---|---|---|"]
     rows = []
     for d in run_dirs:
-        case = re.sub(r"_graded$", "", os.path.basename(d.rstrip("/")))
+        case = re.sub(r"_graded.*$", "", os.path.basename(d.rstrip("/")))
         ref = UNIFORM_D40.get(case)
         ended, status = run_status(d)
         if ref:
@@ -46,7 +58,7 @@ def main():
             before = run_wall(key_values(os.path.join(start, "summary.txt"))) / 60 if start else 0.0
             particles = int(p["fluid"]) + int(p["edge"]) + int(p["dummy"])
             levels = " / ".join(p[k] for k in sorted(p) if k.startswith("fluid_level"))
-            row.update(particles=particles, levels=levels, steps=int(p["total_steps"]),
+            row.update(resolution=resolution_label(d), particles=particles, levels=levels, steps=int(p["total_steps"]),
                        wall_min=run_wall(p) / 60 + before, before_min=before,
                        cd=float(p["cd_window_mean"]), lr=float(r.get("lr", "nan")))
         rows.append(row)
@@ -60,7 +72,7 @@ def main():
         def diff(k):
             return f" ({100 * (row[k] - ref[k]) / ref[k]:+.2f} %)" if ref and math.isfinite(row[k]) else ""
 
-        md.append(f"| {case} | graded D/10-D/40 (fluid by level {row['levels']}) | {row['particles']}{share('particles')} | "
+        md.append(f"| {case} | {row['resolution']} (fluid by level {row['levels']}) | {row['particles']}{share('particles')} | "
                   f"{row['steps']} | {row['wall_min']:.1f} min ({row['before_min']:.1f} before){share('wall_min')} | "
                   f"{row['cd']:.3f}{diff('cd')} | {row['lr']:.3f}{diff('lr')} | completed |")
     md.append("")
@@ -68,7 +80,7 @@ def main():
               "starts from included (in brackets); Cd the mean over the steady window, Lr from the "
               "time-averaged field (isph-recirculation).")
     write_atomically(os.path.join(out, "refinement_study.md"), "\n".join(md) + "\n")
-    keys = ["case", "status", "particles", "levels", "steps", "wall_min", "before_min", "cd", "lr"]
+    keys = ["case", "status", "resolution", "particles", "levels", "steps", "wall_min", "before_min", "cd", "lr"]
     write_csv_atomically(os.path.join(out, "refinement_study.csv"), rows, keys)
     print("\n".join(md))
 

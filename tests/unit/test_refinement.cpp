@@ -9,10 +9,12 @@
 
 #include "geometry/channel.hpp"
 #include "input/namelist.hpp"
+#include "pressure/ppe_solver.hpp"
 #include "refinement/split_merge.hpp"
 #include "refinement/zones.hpp"
 #include "sph/kernels.hpp"
 #include "sph/operators.hpp"
+#include "support/lattice.hpp"
 
 using namespace isph;
 
@@ -326,4 +328,65 @@ TEST(Refinement, ViscousTermIsExactForAQuadraticFieldAcrossZoneFaces) {
     EXPECT_LT(worst, 0.25);
     EXPECT_LT(worst, 0.05 * worst_plain);
   }
+}
+
+namespace {
+// The manufactured doubly periodic problem of test_ppe.cpp, p = sin(2 pi x) sin(2 pi y), solved
+// on the given particles (Eq. 13 with per-pair h_ab and the neighbour's volume V_b): the largest
+// error up to the free constant, over all particles and over those within `band` of a zone face.
+struct PoissonErrors {
+  double worst = 0, worst_at_faces = 0;
+};
+PoissonErrors manufactured_poisson_errors(const NeighbourList& list, const ParticleStore& s,
+                                          const std::vector<double>& faces, double band) {
+  const double k = 2 * M_PI;
+  std::vector<double> divergence(s.size()), offsets(s.size(), 0.0);
+  for (std::size_t i = 0; i < s.size(); ++i) divergence[i] = -2 * k * k * std::sin(k * s.x[i]) * std::sin(k * s.y[i]);
+  PressureSystem sys;
+  number_unknowns(s, s.size(), true, MPI_COMM_WORLD, sys);
+  assemble_pressure_system(list, s, divergence, offsets, 1.0, 1.0, 1e-10, s.id[0], sys);
+  PpeParams prm = default_parameters().ppe;
+  prm.tolerance = 1e-10;
+  prm.max_iterations = 500;
+  PressureSolver solver(MPI_COMM_WORLD, prm);
+  std::vector<double> p(sys.rows(), 0.0);
+  EXPECT_TRUE(solver.solve(sys, p).converged);
+  double mean_difference = 0;
+  for (std::size_t r = 0; r < sys.rows(); ++r) {
+    const auto a = sys.row_particle[r];
+    mean_difference += (p[r] - std::sin(k * s.x[a]) * std::sin(k * s.y[a])) * s.volume[a];
+  }
+  PoissonErrors e;
+  for (std::size_t r = 0; r < sys.rows(); ++r) {
+    const auto a = sys.row_particle[r];
+    const double error = std::fabs(p[r] - mean_difference - std::sin(k * s.x[a]) * std::sin(k * s.y[a]));
+    e.worst = std::max(e.worst, error);
+    for (double f : faces)
+      if (std::fabs(s.x[a] - f) < band) e.worst_at_faces = std::max(e.worst_at_faces, error);
+  }
+  return e;
+}
+}  // namespace
+
+TEST(Refinement, ManufacturedPoissonProblemOnGradedParticlesConvergesAtSecondOrder) {
+  // The strip 0.25 <= x < 0.75 one level finer: the solution's error must fall at close to
+  // second order as both levels halve, at the zone faces too, and stay below the error of the
+  // uniform coarse lattice (half the domain is finer).
+  const std::vector<double> faces = {0.25, 0.75};
+  PoissonErrors graded[2], uniform[2];
+  for (int level = 0; level < 2; ++level) {
+    const int n = 20 << level;
+    const test::GradedPeriodicLattice g(n, 1.3, 0.25, 0.75);
+    graded[level] = manufactured_poisson_errors(g.list, g.particles, faces, 3 * g.h);
+    const test::PeriodicLattice u(n, 1.3);
+    uniform[level] = manufactured_poisson_errors(u.list, u.particles, faces, 3 * u.h);
+    std::printf("coarse dr 1/%d: graded max error %.3e (at the faces %.3e), uniform coarse %.3e\n", n,
+                graded[level].worst, graded[level].worst_at_faces, uniform[level].worst);
+  }
+  const double order = std::log2(graded[0].worst / graded[1].worst);
+  const double order_at_faces = std::log2(graded[0].worst_at_faces / graded[1].worst_at_faces);
+  std::printf("orders: %.2f overall, %.2f at the faces\n", order, order_at_faces);
+  EXPECT_GT(order, 1.7);
+  EXPECT_GT(order_at_faces, 1.7);
+  for (int level = 0; level < 2; ++level) EXPECT_LT(graded[level].worst, uniform[level].worst);
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "time/simulation.hpp"
 
@@ -16,17 +17,25 @@ const std::vector<std::string> channel_keys = {
 
 // Runs the channel with `keys` to t = 4: max |u - u_exact| / (1.5 U0) over the fluid particles
 // `counted(s, a)` accepts (their number in *count), and the worst |v| over all the fluid.
-template <class Counted>
-double channel_profile_error(const std::vector<std::string>& keys, Counted&& counted, std::size_t* count, double* max_v) {
+// The channel with `keys` run to t = 4 (null after a failed step).
+std::unique_ptr<Simulation> run_channel(const std::vector<std::string>& keys) {
   std::vector<std::string> all = channel_keys;
   all.insert(all.end(), keys.begin(), keys.end());
-  Simulation sim(default_parameters(all), MPI_COMM_WORLD);
-  while (sim.time() < 4.0 - 1e-12) {
-    if (const auto problem = sim.step()) {
+  auto sim = std::make_unique<Simulation>(default_parameters(all), MPI_COMM_WORLD);
+  while (sim->time() < 4.0 - 1e-12) {
+    if (const auto problem = sim->step()) {
       ADD_FAILURE() << *problem;
-      return 1e9;
+      return nullptr;
     }
   }
+  return sim;
+}
+
+template <class Counted>
+double channel_profile_error(const std::vector<std::string>& keys, Counted&& counted, std::size_t* count, double* max_v) {
+  const auto run = run_channel(keys);
+  if (!run) return 1e9;
+  const Simulation& sim = *run;
   double worst = 0;
   *count = 0;
   *max_v = 0;
@@ -188,4 +197,77 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
   EXPECT_LT(graded3, 1.3 * uniform);
   EXPECT_LT(v2, 0.05);
   EXPECT_LT(v3, 0.05);
+}
+
+// Pressure noise across zone faces: in the flow-rate driven periodic channel the exact pressure
+// is uniform, so the spread of p over the fluid is noise. Particles split on entering the zone
+// and merge on leaving it; the noise and the mean pressure near the faces (within one coarse
+// support) and in the zone must stay near those away from both (doc/refinement.md has the
+// figures).
+namespace {
+struct PressureNoise {
+  // rms of p - mean p (the mean over all fluid) and the mean of p - mean p over each region,
+  // [rho U0^2]: near a face, inside the zone, outside it
+  double rms[3] = {0, 0, 0}, mean[3] = {0, 0, 0};
+};
+PressureNoise pressure_noise(const std::vector<std::string>& keys, const std::vector<double>& faces, double band,
+                             double zone_x_min, double zone_x_max) {
+  std::vector<std::string> all = {"scheme.scheme=modern", "scheme.shifting=lind2012"};
+  all.insert(all.end(), keys.begin(), keys.end());
+  PressureNoise noise;
+  const auto run = run_channel(all);
+  if (!run) {
+    for (double& r : noise.rms) r = 1e9;
+    return noise;
+  }
+  const ParticleStore& s = run->particles();
+  double mean = 0;
+  std::size_t fluid = 0, counts[3] = {0, 0, 0};
+  for (std::size_t a = 0; a < s.size(); ++a)
+    if (s.kind[a] == Kind::fluid) mean += s.p[a], ++fluid;
+  mean /= static_cast<double>(fluid);
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    if (s.kind[a] != Kind::fluid) continue;
+    bool near = false;
+    for (double f : faces) near = near || std::fabs(s.x[a] - f) < band;
+    const int region = near ? 0 : (s.x[a] >= zone_x_min && s.x[a] < zone_x_max ? 1 : 2);
+    noise.rms[region] += (s.p[a] - mean) * (s.p[a] - mean);
+    noise.mean[region] += s.p[a] - mean;
+    ++counts[region];
+  }
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_GT(counts[r], 100u) << "region " << r;
+    noise.rms[r] = std::sqrt(noise.rms[r] / static_cast<double>(counts[r]));
+    noise.mean[r] /= static_cast<double>(counts[r]);
+  }
+  return noise;
+}
+}  // namespace
+
+TEST(Poiseuille, PressureNoiseAtZoneFacesStaysNearItsLevelAway) {
+  // A channel 7.2 H long with the zone over 2.4 <= x < 4.8, so that each region holds particles.
+  const std::vector<std::string> uniform_keys = {"geometry.dr=0.1", "geometry.downstream_length=7.2"};
+  std::vector<std::string> zone_keys = uniform_keys;
+  for (const char* key : {"refinement.levels=1", "refinement.level1_x_min=2.4", "refinement.level1_x_max=4.8",
+                          "refinement.level1_y_min=-0.5", "refinement.level1_y_max=0.5"})
+    zone_keys.push_back(key);
+  // The faces as split and merge see them: the zone moved dr/2 down-left (refinement/zones.hpp).
+  const std::vector<double> faces = {2.35, 4.75};
+  const double band = 3 * 1.3 * 0.1;  // one support of the coarse level (quintic, h = 1.3 dr)
+  const PressureNoise graded = pressure_noise(zone_keys, faces, band, 2.35, 4.75);
+  const PressureNoise uniform = pressure_noise(uniform_keys, faces, band, 2.35, 4.75);
+  std::printf("Poiseuille pressure noise (rms of p - mean, rho U0^2) near the faces / in the zone / outside: "
+              "graded %.4f / %.4f / %.4f (region means %+.4f / %+.4f / %+.4f), uniform H/10 %.4f / %.4f / %.4f\n",
+              graded.rms[0], graded.rms[1], graded.rms[2], graded.mean[0], graded.mean[1], graded.mean[2],
+              uniform.rms[0], uniform.rms[1], uniform.rms[2]);
+  // Measured graded 0.0179 / 0.0084 / 0.0180 (means -0.0002 / -0.0079 / +0.0125) against
+  // uniform 0.0011 everywhere: the merged particles leave the lattice (group centroids) and
+  // their disorder is carried downstream, decaying over about 4 H, and the zone's mean pressure
+  // sits 0.020 below the coarse fluid's. The faces themselves add nothing beyond the coarse
+  // side's noise. Bounds: the measured state with a margin (a regression guard; the 16x over
+  // the uniform run is open work, doc/refinement.md).
+  EXPECT_LT(graded.rms[0], 1.5 * std::max(graded.rms[1], graded.rms[2]));
+  EXPECT_LT(std::max({graded.rms[0], graded.rms[1], graded.rms[2]}), 0.03);
+  EXPECT_LT(std::fabs(graded.mean[1] - graded.mean[2]), 0.03);  // the step between levels
+  EXPECT_LT(uniform.rms[0], 0.002);
 }
