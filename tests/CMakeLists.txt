@@ -17,6 +17,7 @@ add_executable(isph_tests
   unit/test_initial_field.cpp
   unit/test_steady_state.cpp
   unit/test_refinement.cpp
+  unit/test_domain_decomposition.cpp
   regression/test_cylinder.cpp
   regression/test_restart.cpp
   validation/test_poiseuille.cpp

@@ -386,6 +386,9 @@ const std::vector<KeySpec>& key_table() {
       real_key("run", "max_memory", &P::run, &RunParams::max_memory, 0.0, 0, inf, false, "MiB",
                "refuse a case whose estimated memory exceeds this (0: the machine's available "
                "memory)"),
+      real_key("run", "rebalance_threshold", &P::run, &RunParams::rebalance_threshold, 1.1, 1.0, inf, false, "",
+               "with MPI ranks: re-cut the slabs by cost (neighbour pairs) at an AMG rebuild step "
+               "when the largest rank's pairs exceed this times the mean (a huge value: never)"),
   });
   return t;
   }();

@@ -133,6 +133,9 @@ struct RefinementParams {
 
 struct RunParams {
   double max_memory;  // MiB; a case estimated above it is refused (0: the available memory)
+  // MPI slabs are re-cut by cost (pairs) at an AMG rebuild step when the largest rank's pair
+  // count over the mean exceeds this (parallel/domain_decomposition.hpp)
+  double rebalance_threshold;
 };
 
 // The memory estimate of a case (checked before anything is allocated): a base plus a peak per

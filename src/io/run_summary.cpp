@@ -32,7 +32,8 @@ std::string format_summary(const RunSummary& s) {
       << "\nwall_seconds = " << s.wall_seconds << "\ntotal_steps = " << s.total_steps
       << "\ntotal_wall_seconds = " << s.total_wall_seconds << "\nranks = " << s.ranks
       << "\nthreads = " << s.threads << "\nrank_particles_max_over_mean = " << s.rank_particles_max_over_mean
-      << "\nrank_pairs_max_over_mean = " << s.rank_pairs_max_over_mean << "\npeak_memory_mib = " << s.peak_memory_mib
+      << "\nrank_pairs_max_over_mean = " << s.rank_pairs_max_over_mean << "\nslab_recuts = " << s.slab_recuts
+      << "\npeak_memory_mib = " << s.peak_memory_mib
       << "\nmemory_mib_particles = " << s.particles_mib
       << "\nmemory_mib_neighbour_list = " << s.neighbours_mib
       << "\nmemory_mib_ppe_arrays = " << s.ppe_arrays_mib;

@@ -51,7 +51,9 @@ DomainDecomposition::DomainDecomposition(MPI_Comm comm, const DomainBox& box, do
   }
   // The edge particles a dummy interpolates between (its owner and partner) stay on one rank:
   // a cut that would pass between them moves behind the last of them.
-  double tied_lo = box.length_x, tied_hi = -1;
+  double& tied_lo = tied_lo_;
+  double& tied_hi = tied_hi_;
+  tied_lo = box.length_x;
   for (std::size_t a = 0; a < global.size(); ++a) {
     if (global.kind[a] != Kind::dummy || global.partner_id[a] < 0) continue;
     for (std::int64_t e : {global.owner_id[a], global.partner_id[a]}) {
@@ -73,6 +75,63 @@ DomainDecomposition::DomainDecomposition(MPI_Comm comm, const DomainBox& box, do
   send_index_.resize(ranks_);
   send_buffer_.resize(ranks_);
   for (auto& c : counts_) c.assign(ranks_, 0);
+}
+
+std::vector<double> cost_balanced_cuts(const std::vector<double>& cost, double length, int ranks, double tied_lo,
+                                       double tied_hi, double min_width) {
+  const double total = std::accumulate(cost.begin(), cost.end(), 0.0);
+  const double bin = length / static_cast<double>(cost.size());
+  std::vector<double> cuts(ranks + 1, 0.0);
+  cuts.back() = length;
+  double below = 0;  // cost of the bins before k
+  std::size_t k = 0;
+  for (int r = 1; r < ranks; ++r) {
+    const double target = total * r / ranks;
+    while (k < cost.size() && below + cost[k] < target) below += cost[k++];
+    const double inside = k < cost.size() && cost[k] > 0 ? (target - below) / cost[k] : 0.0;
+    cuts[r] = std::min((static_cast<double>(k) + inside) * bin, length);
+    if (cuts[r] > tied_lo && cuts[r] <= tied_hi) cuts[r] = tied_hi + 1e-9 * length;
+  }
+  for (int r = 0; r < ranks; ++r)
+    if (cuts[r + 1] - cuts[r] < min_width) return {};
+  return cuts;
+}
+
+double DomainDecomposition::imbalance(double local_cost) const {
+  if (ranks_ == 1) return 1.0;
+  return max(local_cost) / std::max(sum(local_cost) / ranks_, 1e-300);
+}
+
+bool DomainDecomposition::rebalance(ParticleStore& s, const std::vector<double>& cost) {
+  if (ranks_ == 1) return false;
+  if (s.size() != owned_ || cost.size() != owned_) throw std::logic_error("rebalance: ghosts present or costs missing");
+  // Bins of an eighth of the halo: the cuts land within that of the balanced position.
+  const std::size_t bins = std::clamp<std::size_t>(static_cast<std::size_t>(box_.length_x / (halo_width_ / 8)), 64,
+                                                   std::size_t{1} << 16);
+  std::vector<double> histogram(bins, 0.0);
+  for (std::size_t a = 0; a < owned_; ++a) {
+    const double x = box_.wrap_x(s.kind[a] == Kind::dummy ? s.x[s.owner[a]] : s.x[a]) - box_.x_min;
+    histogram[std::min(bins - 1, static_cast<std::size_t>(x / box_.length_x * static_cast<double>(bins)))] += cost[a];
+  }
+  MPI_Allreduce(MPI_IN_PLACE, histogram.data(), static_cast<int>(bins), MPI_DOUBLE, MPI_SUM, comm_);
+  std::vector<double> cuts = cost_balanced_cuts(histogram, box_.length_x, ranks_, tied_lo_, tied_hi_, 2 * halo_width_);
+  if (cuts.empty()) return false;
+  // Every rank holds the same histogram, hence the same cuts.
+  cuts_ = std::move(cuts);
+  for (auto& b : send_buffer_) b.clear();
+  std::vector<char> keep(s.size(), 1);
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    const int q = home_rank(s, a);
+    if (q == rank_) continue;
+    pack(s, a, send_buffer_[q]);
+    keep[a] = 0;
+  }
+  exchange(send_buffer_, recv_buffer_, particle_record);
+  s.compact(keep);
+  for (std::size_t k = 0; k < recv_buffer_.size(); k += particle_record) append(s, &recv_buffer_[k]);
+  s.refresh_owner_indices();
+  owned_ = s.size();
+  return true;
 }
 
 std::pair<double, double> DomainDecomposition::slab(int r) const {

@@ -16,6 +16,12 @@
 //   each rank's actual extent, so the drift costs a few more ghosts, never a missing neighbour.
 // - Slab cuts split the initial particles into equal counts, so the body's slab is not heavier;
 //   a cut between two edge particles that a dummy interpolates between moves behind the body.
+//   Splits and merges (refinement/split_merge.hpp) and the flow change the counts, and a
+//   particle's cost is its neighbour pairs, which differ at zone faces: rebalance() re-cuts
+//   the slabs into equal shares of the pairs (measured by the caller on the last neighbour
+//   list) and hands every particle, walls too, to its new slab's rank. The integrator calls it
+//   at an AMG rebuild step when the largest rank's pairs exceed run.rebalance_threshold times
+//   the mean.
 // - With one rank every call is a no-op or a copy: the serial run is unchanged bit for bit.
 #pragma once
 #include <mpi.h>
@@ -30,6 +36,13 @@
 #include "particles/particle_store.hpp"
 
 namespace isph {
+
+/// Cuts [0, length) into `ranks` slabs of equal cost, where cost[k] is the cost of bin k (bins
+/// length / cost.size() wide, linear within a bin): cuts[0] = 0, ..., cuts[ranks] = length. An
+/// inner cut in (tied_lo, tied_hi] moves just past tied_hi (the edge particles a dummy
+/// interpolates between stay on one rank). Empty when a slab would be narrower than min_width.
+std::vector<double> cost_balanced_cuts(const std::vector<double>& cost, double length, int ranks, double tied_lo,
+                                       double tied_hi, double min_width);
 
 class DomainDecomposition {
 public:
@@ -55,6 +68,13 @@ public:
   void drop_ghosts(ParticleStore& s) const;
   /// Hands owned fluid particles outside this rank's slab to the slab's rank (no ghosts present).
   void migrate(ParticleStore& s);
+  /// The largest rank's `local_cost` over the mean over ranks (1 with one rank).
+  double imbalance(double local_cost) const;
+  /// Re-cuts the slabs into equal shares of `cost` (one entry per owned particle, no ghosts
+  /// present; a dummy's cost counts at its edge particle's x) and hands every particle whose
+  /// slab changed, walls included, to its new rank. Returns false, cuts unchanged, when the
+  /// balanced slabs would be narrower than two kernel supports.
+  bool rebalance(ParticleStore& s, const std::vector<double>& cost);
   /// Appends ghosts: every particle of another rank within `halo_width` of this rank's extent,
   /// and the edge particle(s) of every ghost dummy. `column` (one entry per owned particle: its
   /// global PPE column, -1 for a dummy) is extended with the ghosts' columns.
@@ -89,6 +109,7 @@ private:
   DomainBox box_;
   double halo_width_;
   std::vector<double> cuts_;  // slab r is [x_min + cuts_[r], x_min + cuts_[r + 1])
+  double tied_lo_ = 0, tied_hi_ = -1;  // the range (from x_min) no cut may fall in
   std::size_t owned_ = 0;
   std::vector<std::vector<std::int32_t>> send_index_;  // ghosts sent to each rank (owned indices)
   // Buffers kept between steps.

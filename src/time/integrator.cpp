@@ -242,6 +242,7 @@ void Integrator::exchange_halo() {
     replay_start_->particles = before_step_;
     replay_start_->step_state = state_;
   }
+  if (renumber) rebalance_slabs();
   if (renumber) adapt_resolution();
   if (renumber) decomposition_.migrate(particles_);
   if (state_.step % params_.time.sort_interval == 0) {
@@ -251,6 +252,21 @@ void Integrator::exchange_halo() {
   number_unknowns(particles_, decomposition_.owned(), renumber, comm_, pressure_system_,
                   wall_pressure_->extrapolates());
   decomposition_.exchange_ghosts(particles_, pressure_system_.column_of);
+}
+
+void Integrator::rebalance_slabs() {
+  report_.rebalanced = false;
+  const std::size_t owned = decomposition_.owned();
+  // The last neighbour list's rows are this store's particles unless a rollback or a restart
+  // replaced them; then there is no measured cost, and this waits for the next rebuild step.
+  const bool measured = neighbours_.rows() == owned && particles_.size() == owned;
+  if (!decomposition_.distributed() || decomposition_.any(!measured)) return;
+  std::vector<double> pairs(owned);
+  for (std::size_t a = 0; a < owned; ++a) pairs[a] = static_cast<double>(neighbours_.offset[a + 1] - neighbours_.offset[a]);
+  const double local = static_cast<double>(neighbours_.offset[owned]);
+  if (decomposition_.imbalance(local) <= params_.run.rebalance_threshold) return;
+  report_.rebalanced = decomposition_.rebalance(particles_, pairs);
+  if (report_.rebalanced) ++slab_recuts_;
 }
 
 void Integrator::adapt_resolution() {

@@ -68,6 +68,7 @@ struct StepReport {
   SolveStats ppe;
   QualityReport quality;
   std::int64_t splits = 0, merges = 0;  // refinement and coarsening of this step (all ranks)
+  bool rebalanced = false;               // the slabs were re-cut at this step
 };
 
 class Integrator {
@@ -98,6 +99,8 @@ public:
   std::size_t global_count(Kind k) const;
   /// A graded run's fluid particles by level over all ranks (empty if uniform; collective).
   std::vector<std::int64_t> fluid_per_level() const;
+  /// Slab re-cuts by cost in this leg of the run (rebalance_slabs).
+  int slab_recuts() const { return slab_recuts_; }
   /// Force on the body with the pressure level measured from its mean edge pressure (summed
   /// over the ranks).
   WallForce level_free_body_force() const;
@@ -140,6 +143,10 @@ private:
   // Part of exchange_halo: splits and merges (refinement/split_merge.hpp) where particles have
   // crossed into a zone of another level, at the steps that renumber the PPE rows anyway.
   void adapt_resolution();
+  // Part of exchange_halo: with MPI ranks, re-cuts the slabs into equal shares of the last
+  // neighbour list's pairs when the largest rank's share passes run.rebalance_threshold times
+  // the mean (parallel/domain_decomposition.hpp), at the steps that renumber anyway.
+  void rebalance_slabs();
 
   // The velocities the viscous term sees this step: the particles' own, or with the wall
   // particles' values from scheme.wall_velocity (set in predict_velocity).
@@ -150,6 +157,7 @@ private:
   MPI_Comm comm_;
   Kernel kernel_;
   RefinementZones zones_;
+  int slab_recuts_ = 0;
   Channel channel_;
   ParticleStore& particles_;
   double h_min_, h_max_;  // smallest and largest smoothing length over all ranks [length]

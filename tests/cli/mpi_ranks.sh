@@ -100,6 +100,27 @@ for key in fluid_level0 fluid_level1; do
   [ -n "$a" ] && [ "$a" = "$b" ] || { echo "FAIL: graded resolution, 2 ranks: '$b', 1 rank: '$a'"; fail=1; }
 done
 echo "graded resolution: $(grep -h '^fluid_level' "$work/g1/summary.txt" | tr '\n' ' ')"
+# Slabs re-cut by cost (parallel/domain_decomposition.hpp) at every AMG rebuild step
+# (run.rebalance_threshold = 1: at any imbalance), walls moving rank with the cuts: the graded
+# run and the foot-point run (whose cuts must keep a dummy's two edge particles on one rank)
+# agree with 1 rank as before, and the graded run's pairs are balanced better than uncut.
+run 2 "$work/g2r" "${graded[@]}" run.rebalance_threshold=1 ||
+  { echo "FAIL: graded resolution re-cut, 2 ranks exited with $?"; cat "$work/g2r.log"; fail=1; }
+run 2 "$work/f2r" "${foot[@]}" run.rebalance_threshold=1 ||
+  { echo "FAIL: foot-point dummies re-cut, 2 ranks exited with $?"; cat "$work/f2r.log"; fail=1; }
+if [ $fail -eq 0 ]; then
+  compare "$work/g1" "$work/g2r" "graded resolution, 2 ranks, slabs re-cut by cost"
+  compare "$work/f1" "$work/f2r" "foot-point dummies, 2 ranks, slabs re-cut by cost"
+  for d in g2r f2r; do
+    recuts=$(sed -n 's/^slab_recuts = //p' "$work/$d/summary.txt")
+    [ "${recuts:-0}" -gt 0 ] || { echo "FAIL: $d: no slab re-cut (slab_recuts = '$recuts')"; fail=1; }
+  done
+  uncut=$(sed -n 's/^rank_pairs_max_over_mean = //p' "$work/g2/summary.txt")
+  recut=$(sed -n 's/^rank_pairs_max_over_mean = //p' "$work/g2r/summary.txt")
+  awk -v a="$uncut" -v b="$recut" 'BEGIN { exit !(b < a && b < 1.01) }' ||
+    { echo "FAIL: re-cut pairs max/mean $recut, uncut $uncut"; fail=1; }
+  echo "graded resolution, 2 ranks: pairs max/mean $uncut with the initial cut, $recut re-cut by cost"
+fi
 # The 2-rank restart file holds the whole state: one rank continues it.
 run 1 "$work/cont" restart.file="$work/r2/restart.h5" time.max_steps=5 ||
   { echo "FAIL: 1 rank could not continue the 2-rank restart"; cat "$work/cont.log"; fail=1; }
