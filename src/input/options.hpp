@@ -30,6 +30,10 @@ enum class DivergencePositions { start, midpoint, end };
 enum class InitialVelocity { poiseuille, rest, interpolated };
 enum class Interpolation { mls, shepard };
 enum class PlateResolution { coarse, graded };  // the plates under a refinement zone
+// The velocity field across splits and merges: daughters on the parent's linear field and the
+// resampled field projected (refinement/split_merge.hpp, Integrator::project_resampled_velocity),
+// or the parent's velocity and no projection.
+enum class Resampling { projected, plain };
 
 /// The names of an option's values, in the order of --help.
 template <class E>
@@ -69,6 +73,7 @@ ISPH_OPTION_NAMES(InitialVelocity, {"poiseuille", InitialVelocity::poiseuille},
                   {"rest", InitialVelocity::rest}, {"interpolated", InitialVelocity::interpolated})
 ISPH_OPTION_NAMES(Interpolation, {"mls", Interpolation::mls}, {"shepard", Interpolation::shepard})
 ISPH_OPTION_NAMES(PlateResolution, {"coarse", PlateResolution::coarse}, {"graded", PlateResolution::graded})
+ISPH_OPTION_NAMES(Resampling, {"projected", Resampling::projected}, {"plain", Resampling::plain})
 #undef ISPH_OPTION_NAMES
 
 /// The name of an option value, as the namelist spells it.

@@ -181,6 +181,11 @@ void append_refinement_keys(std::vector<KeySpec>& t) {
                        "the plates under a zone that reaches them: 'coarse' (dr, as everywhere else) or "
                        "'graded' (the zone's spacing, with the coarser dummy rows below; the wall's "
                        "half cell then shrinks with the spacing, doc/refinement.md)"));
+  t.push_back(enum_key("refinement", "resampling", &P::refinement, &RefinementParams::resampling, Resampling::projected,
+                       "the velocity across splits and merges: 'projected' (daughters on the parent's "
+                       "linear velocity field, then the new particles' divergence projected out before "
+                       "the step) or 'plain' (the parent's velocity; the step's own projection removes "
+                       "the divergence, with a pressure pulse; doc/refinement.md)"));
   const std::pair<const char*, double RefinementBox::*> sides[] = {
       {"x_min", &RefinementBox::x_min}, {"x_max", &RefinementBox::x_max},
       {"y_min", &RefinementBox::y_min}, {"y_max", &RefinementBox::y_max}};

@@ -129,6 +129,7 @@ struct RefinementParams {
   // box[l - 1]: where the spacing is dr / 2^l, nested inside box[l - 2]
   RefinementBox box[max_refinement_levels];
   PlateResolution plates;  // the plates' spacing under a zone that reaches them
+  Resampling resampling;    // the velocity field across splits and merges
 };
 
 struct RunParams {

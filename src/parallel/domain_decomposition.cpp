@@ -322,6 +322,18 @@ std::int64_t DomainDecomposition::sum(std::int64_t value) const {
   return value;
 }
 
+std::vector<std::int64_t> DomainDecomposition::all_gather(const std::vector<std::int64_t>& values) const {
+  if (ranks_ == 1) return values;
+  const int count = static_cast<int>(values.size());
+  std::vector<int> counts(ranks_), displacements(ranks_, 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  for (int q = 1; q < ranks_; ++q) displacements[q] = displacements[q - 1] + counts[q - 1];
+  std::vector<std::int64_t> all(displacements.back() + counts.back());
+  MPI_Allgatherv(values.data(), count, MPI_INT64_T, all.data(), counts.data(), displacements.data(), MPI_INT64_T,
+                 comm_);
+  return all;
+}
+
 std::int64_t DomainDecomposition::exclusive_sum(std::int64_t value) const {
   std::int64_t below = 0;
   if (ranks_ > 1) MPI_Exscan(&value, &below, 1, MPI_INT64_T, MPI_SUM, comm_);

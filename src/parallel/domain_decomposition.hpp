@@ -93,6 +93,8 @@ public:
   /// The sum of `value` over the ranks below this one (0 on rank 0).
   std::int64_t exclusive_sum(std::int64_t value) const;
   double max(double value) const;
+  /// Every rank's `values`, concatenated in rank order, on every rank.
+  std::vector<std::int64_t> all_gather(const std::vector<std::int64_t>& values) const;
   double min(double value) const;
   bool any(bool value) const;
   /// The message of the lowest rank that has one, on every rank.

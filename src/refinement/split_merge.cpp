@@ -20,27 +20,72 @@ std::int64_t count_splits(const ParticleStore& s, std::size_t owned, const Refin
   return n;
 }
 
+std::vector<std::array<double, 4>> split_velocity_gradients(const ParticleStore& s, std::size_t owned,
+                                                            const RefinementZones& zones, const CellList& cells,
+                                                            const DomainBox& box, double support_over_h) {
+  std::vector<std::array<double, 4>> gradients(owned, std::array<double, 4>{0, 0, 0, 0});
+  const double inv_cell = 1.0 / cells.cell_width();
+  const auto& members = cells.cell_particles();
+  for (std::size_t a = 0; a < owned; ++a) {
+    if (!wants_finer(s, a, zones)) continue;
+    const double radius = support_over_h * s.h[a];
+    const int rings = std::max(1, static_cast<int>(std::ceil(radius * inv_cell - 1e-12)));
+    int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
+    const int m = cells.ring_stretches(cells.cell_of(s.x[a], s.y[a]), rings, begin, end);
+    // Normal equations of min sum w (u_b - u_a - G r_ba)^2, r_ba = r_b - r_a.
+    double mxx = 0, mxy = 0, myy = 0, ux = 0, uy = 0, vx = 0, vy = 0;
+    for (int k = 0; k < m; ++k)
+      for (int j = begin[k]; j < end[k]; ++j) {
+        const std::int32_t b = members[j];
+        if (static_cast<std::size_t>(b) == a || s.kind[b] != Kind::fluid) continue;
+        const double dx = box.wrap_dx(s.x[b] - s.x[a]), dy = box.wrap_dy(s.y[b] - s.y[a]);
+        const double r = std::sqrt(dx * dx + dy * dy);
+        if (r >= radius) continue;
+        const double w = (1 - r / radius) * (1 - r / radius);
+        const double du = s.u[b] - s.u[a], dv = s.v[b] - s.v[a];
+        mxx += w * dx * dx;
+        mxy += w * dx * dy;
+        myy += w * dy * dy;
+        ux += w * du * dx;
+        uy += w * du * dy;
+        vx += w * dv * dx;
+        vy += w * dv * dy;
+      }
+    const double det = mxx * myy - mxy * mxy, trace = mxx + myy;
+    if (!(det > 1e-6 * trace * trace)) continue;
+    gradients[a] = {(myy * ux - mxy * uy) / det, (mxx * uy - mxy * ux) / det, (myy * vx - mxy * vy) / det,
+                    (mxx * vy - mxy * vx) / det};
+  }
+  return gradients;
+}
+
 std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             std::int64_t first_new_id) {
+                             std::int64_t first_new_id, const std::vector<std::array<double, 4>>* gradients) {
   if (zones.uniform()) return 0;
   const std::size_t n = s.size();
   std::int64_t splits = 0, next_id = first_new_id;
   for (std::size_t a = 0; a < n; ++a) {
     if (!wants_finer(s, a, zones)) continue;
     const double quarter = 0.25 * zones.spacing(s.level[a]);
-    const double x0 = s.x[a], y0 = s.y[a];
+    const double x0 = s.x[a], y0 = s.y[a], u0 = s.u[a], v0 = s.v[a];
+    const std::array<double, 4> g = gradients ? gradients->at(a) : std::array<double, 4>{0, 0, 0, 0};
     s.level[a] = static_cast<std::int8_t>(s.level[a] + 1);
     zones.set_resolution(s, a, density);
     constexpr std::array<std::array<double, 2>, 4> pattern = {{{-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
+    auto place = [&](std::size_t b, int d) {
+      const double dx = pattern[d][0] * quarter, dy = pattern[d][1] * quarter;
+      s.x[b] = x0 + dx;
+      s.y[b] = y0 + dy;
+      s.u[b] = u0 + (g[0] * dx + g[1] * dy);
+      s.v[b] = v0 + (g[2] * dx + g[3] * dy);
+    };
     for (int d = 1; d < 4; ++d) {
       s.append_copy(s, a);
       const std::size_t b = s.size() - 1;
       s.id[b] = next_id++;
-      s.x[b] = x0 + pattern[d][0] * quarter;
-      s.y[b] = y0 + pattern[d][1] * quarter;
+      place(b, d);
     }
-    s.x[a] = x0 + pattern[0][0] * quarter;
-    s.y[a] = y0 + pattern[0][1] * quarter;
+    place(a, 0);
     ++splits;
   }
   return splits;
@@ -85,7 +130,8 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
 // centroid), if that group is no more spread than `spread_factor` squares of the fine spacing.
 std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> members, int level,
                                  double reach, double spread_factor, const RefinementZones& zones,
-                                 double density, const DomainBox& box, std::vector<char>& keep) {
+                                 double density, const DomainBox& box, std::vector<char>& keep,
+                                 std::vector<std::int32_t>& survivors) {
   const double fine = zones.spacing(level), coarse = reach * zones.spacing(level - 1);
   const double most_spread = spread_factor * (2 * fine * fine);  // a square of side s: 4 (s / sqrt 2)^2 = 2 s^2
   std::sort(members.begin(), members.end(), [&](std::int32_t a, std::int32_t b) {
@@ -135,6 +181,7 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
         }
     if (!found) continue;
     merge_group(s, {a, members[chosen[0]], members[chosen[1]], members[chosen[2]]}, level, zones, density, box, keep);
+    survivors.push_back(a);
     claimed[i] = claimed[chosen[0]] = claimed[chosen[1]] = claimed[chosen[2]] = 1;
     ++merges;
   }
@@ -144,10 +191,11 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
 
 
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             const DomainBox& box) {
+                             const DomainBox& box, std::vector<std::int64_t>* merged_ids) {
   if (zones.uniform()) return 0;
   std::int64_t merges = 0;
   std::vector<char> keep(s.size(), 1);
+  std::vector<std::int32_t> survivors;
   for (int level = zones.levels(); level >= 1; --level) {
     std::vector<std::int32_t> candidates;
     for (std::size_t a = 0; a < s.size(); ++a)
@@ -160,12 +208,15 @@ std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, dou
       return left;
     };
     // Compact groups first; then the candidates left, with more reach and spread allowed.
-    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep);
+    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep, survivors);
     const std::vector<std::int32_t> second = still_waiting(candidates);
-    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep);
+    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep, survivors);
     const std::vector<std::int32_t> third = still_waiting(second);
-    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep);
+    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep, survivors);
   }
+  if (merged_ids)
+    for (std::int32_t a : survivors)
+      if (keep[a]) merged_ids->push_back(s.id[a]);  // a survivor merged again later is a daughter no more
   if (merges > 0) {
     s.compact(keep);
     s.refresh_owner_indices();

@@ -4,8 +4,11 @@
 // 2007 in 2-D): a fluid particle of level l whose position lies in a zone of a finer level is
 // replaced by four daughters of level l + 1 at its position +-(dr_l / 4, dr_l / 4), the
 // centres of the four quarters of its square, each with a quarter of its mass and volume, its
-// velocity and pressure, and h_(l+1) = h_l / 2. Mass, momentum and the centroid are kept
-// exactly (the quarters are exact in binary). The pattern makes the daughters of neighbouring
+// pressure, h_(l+1) = h_l / 2, and the parent's velocity extended linearly to its place,
+// u_d = u_a + (grad u)_a (r_d - r_a), with the gradient from a least-squares fit to the fluid
+// within the parent's support (split_velocity_gradients): the parent's own velocity would be
+// off the sheared field by (grad u) dr / 4 at each daughter. Mass, momentum (the offsets
+// cancel) and the centroid are kept exactly (the quarters are exact in binary). The pattern makes the daughters of neighbouring
 // parents a regular lattice of spacing dr_(l+1), so the h ratio 1/2 is the level's; unlike
 // Vacondio et al. we do not tune the h ratio, because the daughters must meet the particles of
 // the finer zone at that zone's h.
@@ -25,6 +28,7 @@
 // takes owned candidates only, so a group cut by a slab boundary waits until migration brings
 // it onto one rank. New ids are handed out from a global counter (the caller's first_new_id).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -37,15 +41,29 @@ namespace isph {
 /// Owned fluid particles (the first `owned`) whose level is below their zone's.
 std::int64_t count_splits(const ParticleStore& s, std::size_t owned, const RefinementZones& zones);
 
+/// The velocity gradient (du/dx, du/dy, dv/dx, dv/dy) of each owned particle count_splits
+/// counts (zero for the others): the weighted least-squares fit of a linear field to the fluid
+/// particles within its kernel support (support_over_h h_a, weight (1 - r/R)^2; exact for a
+/// linear field, one-sided stencils included), found in `cells` binned over the store (owned and
+/// ghosts). Zero where the fit is singular.
+std::vector<std::array<double, 4>> split_velocity_gradients(const ParticleStore& s, std::size_t owned,
+                                                            const RefinementZones& zones, const CellList& cells,
+                                                            const DomainBox& box, double support_over_h);
+
 /// Splits those particles once (one level); daughters get ids first_new_id, first_new_id + 1, ...
 /// in particle order and are appended after the owned particles (the store must hold no
-/// ghosts). Returns the number of parents split.
+/// ghosts). With `gradients` (one per particle, split_velocity_gradients) the daughters'
+/// velocities are the parent's extended linearly; without, the parent's. Returns the number
+/// of parents split.
 std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             std::int64_t first_new_id);
+                             std::int64_t first_new_id,
+                             const std::vector<std::array<double, 4>>* gradients = nullptr);
 
 /// Merges groups of four (see above) among the particles of the store (no ghosts), finest
-/// level first; the store is compacted. Returns the number of merged groups.
+/// level first; the store is compacted. Returns the number of merged groups; `merged_ids`
+/// (if given) receives the merged particles' ids.
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             const DomainBox& box);
+                             const DomainBox& box,
+                             std::vector<std::int64_t>* merged_ids = nullptr);
 
 }  // namespace isph

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <iostream>
@@ -194,8 +195,11 @@ std::optional<std::string> Integrator::step() {
   exchange_halo();
   find_neighbours();
   choose_time_step();
+  if (report_.splits + report_.merges > 0 && params_.refinement.resampling == Resampling::projected)
+    project_resampled_velocity();
   predict_velocity();
-  assemble_pressure();
+  divergence_of(u_star_, v_star_);
+  assemble_pressure(state_.body_force);
   solve_pressure();
   if (!report_.ppe.converged) {
     std::ostringstream msg;
@@ -230,6 +234,7 @@ std::optional<std::string> Integrator::step() {
 
 void Integrator::exchange_halo() {
   ScopedStage timer(times_, Stage::neighbours);
+  report_.splits = report_.merges = 0;
   // A new AMG hierarchy is the one moment the hypre row partition may change: particles that
   // drifted into another slab move rank then, and the rows are renumbered in cell order.
   const bool local_due = pressure_solver_.rebuild_due(pressure_system_.rows());
@@ -271,7 +276,9 @@ void Integrator::rebalance_slabs() {
 
 void Integrator::adapt_resolution() {
   report_.splits = report_.merges = 0;
+  resampled_ids_.clear();
   if (zones_.uniform()) return;
+  std::vector<std::int64_t> resampled;  // this rank's daughters and merged particles
   // One level per pass, so a particle that crossed two zone faces since the last adaptation
   // (the transition bands make that rare) splits twice.
   for (int pass = 0; pass < zones_.levels(); ++pass) {
@@ -281,10 +288,27 @@ void Integrator::adapt_resolution() {
     for (std::int64_t id : particles_.id) largest_id = std::max(largest_id, id);
     const std::int64_t first_new_id = static_cast<std::int64_t>(decomposition_.max(static_cast<double>(largest_id))) +
                                       1 + 3 * decomposition_.exclusive_sum(local);
-    split_particles(particles_, zones_, density_, first_new_id);
+    // The daughters' velocities from the parents' velocity gradients, fitted with the other
+    // ranks' particles near the slab faces present (ghosts), as one rank would fit them.
+    const std::size_t owned = particles_.size();
+    std::vector<std::array<double, 4>> gradients(owned, std::array<double, 4>{0, 0, 0, 0});
+    if (params_.refinement.resampling == Resampling::projected) {
+      std::vector<std::int32_t> no_columns(owned, -1);
+      decomposition_.exchange_ghosts(particles_, no_columns);
+      cells_.bin(particles_.x, particles_.y);
+      gradients = split_velocity_gradients(particles_, owned, zones_, cells_, channel_.box, kernel_.support_over_h());
+      decomposition_.drop_ghosts(particles_);
+    }
+    for (std::size_t a = 0; a < owned; ++a)
+      if (particles_.kind[a] == Kind::fluid && particles_.level[a] < zones_.level_at(particles_.x[a], particles_.y[a]))
+        resampled.push_back(particles_.id[a]);  // a parent, first of its daughters
+    for (std::int64_t d = 0; d < 3 * local; ++d) resampled.push_back(first_new_id + d);
+    split_particles(particles_, zones_, density_, first_new_id, &gradients);
     report_.splits += decomposition_.sum(local);
   }
-  report_.merges = decomposition_.sum(merge_particles(particles_, zones_, density_, channel_.box));
+  report_.merges = decomposition_.sum(merge_particles(particles_, zones_, density_, channel_.box, &resampled));
+  resampled_ids_ = decomposition_.all_gather(resampled);
+  std::sort(resampled_ids_.begin(), resampled_ids_.end());
   particles_.refresh_owner_indices();
   decomposition_.adopt(particles_);
   global_counts_[static_cast<int>(Kind::fluid)] =
@@ -356,17 +380,21 @@ void Integrator::predict_velocity() {
   decomposition_.update_ghosts({&u_star_, &v_star_});
 }
 
-void Integrator::assemble_pressure() {
+void Integrator::divergence_of(const std::vector<double>& u, const std::vector<double>& v) {
   ScopedStage timer(times_, Stage::ppe_assembly);
   if (divergence_shift_ > 0)
     kernel_.visit(h_max_, [&](auto kernel) {
-      displaced_velocity_divergence(kernel, neighbours_, u_star_, v_star_, divergence_shift_ * dt_,
+      displaced_velocity_divergence(kernel, neighbours_, u, v, divergence_shift_ * dt_,
                                     particles_.volume, particles_.h,
                                     gradient_correction_->matrices() != nullptr, divergence_);
     });
   else
-    velocity_divergence(neighbours_, u_star_, v_star_, particles_.volume, divergence_, gradient_correction_->matrices());
-  wall_pressure_->offsets(particles_, state_.body_force, density_, dummy_offset_);
+    velocity_divergence(neighbours_, u, v, particles_.volume, divergence_, gradient_correction_->matrices());
+}
+
+void Integrator::assemble_pressure(double body_force) {
+  ScopedStage timer(times_, Stage::ppe_assembly);
+  wall_pressure_->offsets(particles_, body_force, density_, dummy_offset_);
   PressureOptions options;
   // Both corrections renormalised: the gradient's matrices serve the Laplacian too.
   if (laplacian_correction_->matrices())
@@ -374,7 +402,7 @@ void Integrator::assemble_pressure() {
                                                                     : laplacian_correction_->matrices();
   if (wall_pressure_->extrapolates()) {
     options.wall_stencil = &wall_stencil_;
-    options.body_force_x = state_.body_force;
+    options.body_force_x = body_force;
     // About the diagonal of a Laplacian row: 2 V / rho sum_b |F_ab| ~ 4 pi W(0) / rho.
     options.wall_row_scale = kernel_.visit(h_min_, [&](auto kernel) {
       return 4 * M_PI * kernel.W(0) / density_;
@@ -455,6 +483,44 @@ void Integrator::measure_forces() {
     report_.plates = {bottom.pressure_x + top.pressure_x, bottom.pressure_y + top.pressure_y,
                       bottom.viscous_x + top.viscous_x, bottom.viscous_y + top.viscous_y};
   }
+}
+
+void Integrator::project_resampled_velocity() {
+  const std::vector<double> flow_pressure = particles_.p;  // owned and ghosts
+  const SolveStats step_stats = report_.ppe;
+  // The source: the divergence of u^n where the particles changed (the new particles and their
+  // neighbours). Elsewhere it is the divergence left by the last step's motion, which the
+  // step's own projection removes as on every step (projected here, the step's pressure loses
+  // that part: Cd jumps of 20 % on the graded circle).
+  auto resampled = [&](std::size_t a) {
+    return std::binary_search(resampled_ids_.begin(), resampled_ids_.end(), particles_.id[a]);
+  };
+  const std::size_t owned = decomposition_.owned();
+  divergence_of(particles_.u, particles_.v);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a) {
+    bool near = resampled(a);
+    for (std::int64_t k = neighbours_.offset[a]; k < neighbours_.offset[a + 1] && !near; ++k) near = resampled(neighbours_.index[k]);
+    if (!near) divergence_[a] = 0;
+  }
+  assemble_pressure(0.0);
+  std::fill(particles_.p.begin(), particles_.p.end(), 0.0);  // no warm start: q is not p
+  solve_pressure();
+  const bool converged = report_.ppe.converged;
+  report_.ppe = step_stats;
+  if (converged) {  // else keep u^n: the step's own projection removes what is left
+    ScopedStage timer(times_, Stage::operators);
+    pressure_gradient(neighbours_, particles_.p, particles_.volume, density_, grad_x_, grad_y_,
+                      params_.scheme.pressure_gradient, gradient_correction_->matrices());
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < owned; ++a) {
+      if (particles_.kind[a] != Kind::fluid) continue;
+      particles_.u[a] -= dt_ * grad_x_[a];
+      particles_.v[a] -= dt_ * grad_y_[a];
+    }
+    decomposition_.update_ghosts({&particles_.u, &particles_.v});
+  }
+  particles_.p = flow_pressure;
 }
 
 void Integrator::correct_velocity() {

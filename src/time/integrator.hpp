@@ -133,8 +133,19 @@ private:
   void find_neighbours();   // cell list, pairs, grad W (Eq. 2), renormalisation, wall stencil
   void choose_time_step();  // Eq. 14: CFL, force and viscous limits at the smallest h
   void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
-  void assemble_pressure(); // Eq. 7 with the divergence of Eq. 11 and Laplacian of Eq. 13
+  void divergence_of(const std::vector<double>& u, const std::vector<double>& v);  // Eq. 11
+  // Eq. 7 with that divergence and the Laplacian of Eq. 13, the dummies' offsets for the body
+  // force F_e = body_force
+  void assemble_pressure(double body_force);
   void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
+  // After splits and merges (graded runs): the velocity field, divergence-free on the particles
+  // it was projected on, is projected onto the new ones, u^n -= dt grad q / rho with
+  // lap q = rho div u^n / dt (Eqs. 7, 8 with F_e = 0), the source kept only at the new
+  // particles and their neighbours; q is no pressure of the flow and is dropped. Without it the
+  // step's own projection removes the resampling divergence, and its pressure carries a pulse
+  // that the body feels (doc/refinement.md: Cd jumps of 0.25-0.34 on the graded Re = 20 circle
+  // at adaptation steps, 0.013-0.041 with it and the daughters' linear velocities).
+  void project_resampled_velocity();
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
   void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
@@ -158,6 +169,7 @@ private:
   Kernel kernel_;
   RefinementZones zones_;
   int slab_recuts_ = 0;
+  std::vector<std::int64_t> resampled_ids_;  // the last adaptation's new particles (all ranks), sorted
   Channel channel_;
   ParticleStore& particles_;
   double h_min_, h_max_;  // smallest and largest smoothing length over all ranks [length]

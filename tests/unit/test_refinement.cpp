@@ -204,6 +204,53 @@ TEST(Refinement, IsolatedSplitAndMergeReturnTheParent) {
   EXPECT_EQ(s.level[0], 0);
 }
 
+TEST(Refinement, DaughtersTakeTheLinearVelocityFieldAtTheirPlaces) {
+  // A jittered 7 x 7 patch of level-0 particles inside zone 1 in the linear field
+  // u = 0.3 + 2 x - 0.5 y, v = -0.7 + 0.4 x + 1.5 y: every parent splits, the edge ones with
+  // one-sided stencils, and every daughter must carry the field at its own place (the fit is
+  // exact for a linear field), the momentum unchanged.
+  const Parameters p = default_parameters(two_zones);
+  const RefinementZones zones(p);
+  const Channel ch = build_channel(p);
+  ParticleStore s;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+  auto u_of = [](double x, double y) { return 0.3 + 2 * x - 0.5 * y; };
+  auto v_of = [](double x, double y) { return -0.7 + 0.4 * x + 1.5 * y; };
+  for (int j = 0; j < 7; ++j)
+    for (int i = 0; i < 7; ++i) {
+      const std::size_t a = s.size();
+      s.push_back(-1.85 + 0.1 * i + jitter(rng), 1.2 + 0.1 * j + jitter(rng), Kind::fluid, Wall::none, -1, 0, 0);
+      s.id[a] = static_cast<std::int64_t>(a);
+      s.u[a] = u_of(s.x[a], s.y[a]);
+      s.v[a] = v_of(s.x[a], s.y[a]);
+      zones.set_resolution(s, a, 1.0);
+    }
+  double mu = 0, mv = 0;
+  for (std::size_t a = 0; a < s.size(); ++a) mu += s.mass[a] * s.u[a], mv += s.mass[a] * s.v[a];
+  CellList cells(ch.box, 3 * zones.smoothing_length(2));
+  cells.bin(s.x, s.y);
+  const auto gradients = split_velocity_gradients(s, s.size(), zones, cells, ch.box, 3.0);
+  ASSERT_EQ(split_particles(s, zones, 1.0, 49, &gradients), 49);
+  ASSERT_EQ(s.size(), 196u);
+  double worst = 0, mu_after = 0, mv_after = 0;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    worst = std::max({worst, std::fabs(s.u[a] - u_of(s.x[a], s.y[a])), std::fabs(s.v[a] - v_of(s.x[a], s.y[a]))});
+    mu_after += s.mass[a] * s.u[a];
+    mv_after += s.mass[a] * s.v[a];
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_NEAR(mu_after, mu, 1e-14);
+  EXPECT_NEAR(mv_after, mv, 1e-14);
+  // Without gradients the daughters keep the parent's velocity: off by (grad u) dr / 4.
+  ParticleStore plain;
+  plain.push_back(-1.5, 0.2, Kind::fluid, Wall::none, -1, 0, 0);
+  plain.u[0] = u_of(-1.5, 0.2);
+  zones.set_resolution(plain, 0, 1.0);
+  split_particles(plain, zones, 1.0, 1);
+  EXPECT_NEAR(std::fabs(plain.u[1] - u_of(plain.x[1], plain.y[1])), 2 * 0.025 + 0.5 * 0.025, 1e-12);  // at (+dr/4, -dr/4)
+}
+
 namespace {
 struct KernelSums {
   double near_wall_min, near_wall_max, all_min, all_max;

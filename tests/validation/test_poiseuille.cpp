@@ -3,7 +3,9 @@
 // D = 1), run to t = 4 (about 4 diffusion times H^2 / (pi^2 nu)).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "time/simulation.hpp"
@@ -15,10 +17,10 @@ const std::vector<std::string> channel_keys = {
     "geometry.body=none",  "geometry.channel_height=1",  "geometry.upstream_length=0", "geometry.downstream_length=1.2",
     "physics.reynolds=10", "time.initial_velocity=rest", "time.t_end=4"};
 
-// Runs the channel with `keys` to t = 4: max |u - u_exact| / (1.5 U0) over the fluid particles
-// `counted(s, a)` accepts (their number in *count), and the worst |v| over all the fluid.
-// The channel with `keys` run to t = 4 (null after a failed step).
-std::unique_ptr<Simulation> run_channel(const std::vector<std::string>& keys) {
+// The channel with `keys` run to t = 4 (null after a failed step); `after_step` sees the run
+// after every step.
+std::unique_ptr<Simulation> run_channel(const std::vector<std::string>& keys,
+                                        const std::function<void(const Simulation&)>& after_step = {}) {
   std::vector<std::string> all = channel_keys;
   all.insert(all.end(), keys.begin(), keys.end());
   auto sim = std::make_unique<Simulation>(default_parameters(all), MPI_COMM_WORLD);
@@ -27,27 +29,39 @@ std::unique_ptr<Simulation> run_channel(const std::vector<std::string>& keys) {
       ADD_FAILURE() << *problem;
       return nullptr;
     }
+    if (after_step) after_step(*sim);
   }
   return sim;
 }
 
+// Runs the channel with `keys` to t = 4: max |u - u_exact| / (1.5 U0) over the fluid particles
+// `counted(s, a)` accepts, at every step from t = window_start on (the last step only by
+// default); their number at t = 4 in *count, and the worst |v| over all the fluid at t = 4.
 template <class Counted>
-double channel_profile_error(const std::vector<std::string>& keys, Counted&& counted, std::size_t* count, double* max_v) {
-  const auto run = run_channel(keys);
+double channel_profile_error(const std::vector<std::string>& keys, Counted&& counted, std::size_t* count, double* max_v,
+                             double window_start = 4.0) {
+  auto error_of = [&](const ParticleStore& s, std::size_t* n) {
+    double worst = 0;
+    for (std::size_t a = 0; a < s.size(); ++a) {
+      if (s.kind[a] != Kind::fluid || !counted(s, a)) continue;
+      const double eta = 2 * s.y[a];
+      worst = std::max(worst, std::fabs(s.u[a] - 1.5 * (1 - eta * eta)) / 1.5);
+      if (n) ++*n;
+    }
+    return worst;
+  };
+  double worst = 0;
+  const auto run = run_channel(keys, [&](const Simulation& sim) {
+    if (sim.time() >= window_start - 1e-12) worst = std::max(worst, error_of(sim.particles(), nullptr));
+  });
   if (!run) return 1e9;
   const Simulation& sim = *run;
-  double worst = 0;
   *count = 0;
   *max_v = 0;
   const auto& s = sim.particles();
-  for (std::size_t a = 0; a < s.size(); ++a) {
-    if (s.kind[a] != Kind::fluid) continue;
-    *max_v = std::max(*max_v, std::fabs(s.v[a]));
-    if (!counted(s, a)) continue;
-    const double eta = 2 * s.y[a];
-    worst = std::max(worst, std::fabs(s.u[a] - 1.5 * (1 - eta * eta)) / 1.5);
-    ++*count;
-  }
+  for (std::size_t a = 0; a < s.size(); ++a)
+    if (s.kind[a] == Kind::fluid) *max_v = std::max(*max_v, std::fabs(s.v[a]));
+  worst = std::max(worst, error_of(s, count));
   EXPECT_NEAR(sim.last_step().bulk_velocity, 1.0, 1e-3);
   return worst;
 }
@@ -147,8 +161,9 @@ TEST(PositionUpdate, ParticlesMoveByTheRuleTheNamelistChooses) {
 // In this wall layout the fluid's share of the height is set by the plates' spacing (the wall
 // owns half a spacing), and so is most of the profile error of a flow-rate driven channel: in
 // the finest zone the error must be within 30 % of the uniform run's at the plates' spacing,
-// and the shear flow across the zone faces must stay nearly parallel. The uniform fine runs' errors
-// are printed beside them (doc/refinement.md).
+// and the shear flow across the zone faces must stay nearly parallel. Errors are the largest
+// over every step of t = 3.5-4, so that a daughter's error just after its split counts. The
+// uniform fine runs' errors are printed beside them (doc/refinement.md).
 namespace {
 // Max |u - u_exact| / (1.5 U0) over fluid particles of `level` with x in [x_lo, x_hi), and the
 // largest |v| over all fluid particles (the modern preset, Fickian shifting).
@@ -158,7 +173,7 @@ double graded_profile_error(const std::vector<std::string>& keys, int level, dou
   all.insert(all.end(), keys.begin(), keys.end());
   return channel_profile_error(
       all, [&](const ParticleStore& s, std::size_t a) { return s.level[a] == level && s.x[a] >= x_lo && s.x[a] < x_hi; },
-      count, max_v);
+      count, max_v, 3.5);
 }
 }  // namespace
 
@@ -191,7 +206,7 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
   EXPECT_GT(graded2_plates, graded2);
   EXPECT_GT(n2, 100u);
   EXPECT_GT(n3, 60u);
-  // Measured 0.0107 and 0.0083 against 0.0087, max |v| 0.020 and 0.028: the splits and merges
+  // Measured 0.0124 and 0.0099 against 0.0107, max |v| 0.020 and 0.033: the splits and merges
   // at the faces stir the flow.
   EXPECT_LT(graded2, 1.3 * uniform);
   EXPECT_LT(graded3, 1.3 * uniform);
@@ -260,14 +275,58 @@ TEST(Poiseuille, PressureNoiseAtZoneFacesStaysNearItsLevelAway) {
               "graded %.4f / %.4f / %.4f (region means %+.4f / %+.4f / %+.4f), uniform H/10 %.4f / %.4f / %.4f\n",
               graded.rms[0], graded.rms[1], graded.rms[2], graded.mean[0], graded.mean[1], graded.mean[2],
               uniform.rms[0], uniform.rms[1], uniform.rms[2]);
-  // Measured graded 0.0179 / 0.0084 / 0.0180 (means -0.0002 / -0.0079 / +0.0125) against
-  // uniform 0.0011 everywhere: the merged particles leave the lattice (group centroids) and
-  // their disorder is carried downstream, decaying over about 4 H, and the zone's mean pressure
-  // sits 0.020 below the coarse fluid's. The faces themselves add nothing beyond the coarse
-  // side's noise. Bounds: the measured state with a margin (a regression guard; the 16x over
-  // the uniform run is open work, doc/refinement.md).
+  // Measured graded 0.0173 / 0.0044 / 0.0117 (means +0.0037 / -0.0030 / +0.0009) against
+  // uniform 0.0011 everywhere: merged particles leave the lattice (group centroids) and their
+  // disorder is carried downstream, decaying over about 4 H, and each adaptation step adds a
+  // pressure pulse (the test below). The faces themselves add less than a factor 1.5 to the
+  // coarse side's noise. Bounds: the measured state with a margin (a regression guard; the
+  // 10-16x over the uniform run is open work, doc/refinement.md).
   EXPECT_LT(graded.rms[0], 1.5 * std::max(graded.rms[1], graded.rms[2]));
   EXPECT_LT(std::max({graded.rms[0], graded.rms[1], graded.rms[2]}), 0.03);
   EXPECT_LT(std::fabs(graded.mean[1] - graded.mean[2]), 0.03);  // the step between levels
   EXPECT_LT(uniform.rms[0], 0.002);
+}
+
+// The pressure pulse of an adaptation step (refinement.resampling): with the parent's velocity
+// on the daughters and no projection of the new particles, the step's own projection removes
+// the resampling divergence and the fluid's pressure jumps at every adaptation step; the
+// projected resampling must remove most of that jump. Same channel and zone as above; the
+// largest and the median spread of p over the steps of t = 3.5-4.
+TEST(Poiseuille, ProjectedResamplingRemovesThePressurePulseOfAdaptation) {
+  const std::vector<std::string> zone_keys = {"scheme.scheme=modern", "scheme.shifting=lind2012", "geometry.dr=0.1",
+                                              "geometry.downstream_length=7.2", "refinement.levels=1",
+                                              "refinement.level1_x_min=2.4", "refinement.level1_x_max=4.8",
+                                              "refinement.level1_y_min=-0.5", "refinement.level1_y_max=0.5"};
+  double largest[2] = {0, 0}, median[2] = {0, 0};
+  const char* names[2] = {"projected", "plain"};
+  for (int k = 0; k < 2; ++k) {
+    std::vector<std::string> keys = zone_keys;
+    keys.push_back(std::string("refinement.resampling=") + names[k]);
+    std::vector<double> spreads;
+    std::size_t adaptations = 0;
+    const auto run = run_channel(keys, [&](const Simulation& sim) {
+      if (sim.time() < 3.5) return;
+      const ParticleStore& s = sim.particles();
+      double sum = 0, sum2 = 0;
+      std::size_t n = 0;
+      for (std::size_t a = 0; a < s.size(); ++a)
+        if (s.kind[a] == Kind::fluid) sum += s.p[a], sum2 += s.p[a] * s.p[a], ++n;
+      const double mean = sum / static_cast<double>(n);
+      spreads.push_back(std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)));
+      adaptations += sim.last_step().splits + sim.last_step().merges > 0;
+    });
+    ASSERT_TRUE(run);
+    EXPECT_GT(adaptations, 3u);
+    largest[k] = *std::max_element(spreads.begin(), spreads.end());
+    std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
+    median[k] = spreads[spreads.size() / 2];
+  }
+  std::printf("Poiseuille across a zone, rms of p - mean over t = 3.5-4 (rho U0^2): projected resampling "
+              "largest %.4f, median %.4f; plain largest %.4f, median %.4f\n",
+              largest[0], median[0], largest[1], median[1]);
+  // Measured largest 0.168 against 0.282 (medians 0.012 both): the pulse is cut by 40 % here; on
+  // the graded circle the body's Cd jumps fall 10-20 fold (doc/refinement.md). What is left
+  // is not the new particles' divergence (projecting it repeatedly does not remove it).
+  EXPECT_LT(largest[0], 0.75 * largest[1]);
+  EXPECT_LT(std::fabs(median[0] - median[1]), 0.5 * median[1]);  // between adaptations: alike
 }
