@@ -118,19 +118,7 @@ bool DomainDecomposition::rebalance(ParticleStore& s, const std::vector<double>&
   if (cuts.empty()) return false;
   // Every rank holds the same histogram, hence the same cuts.
   cuts_ = std::move(cuts);
-  for (auto& b : send_buffer_) b.clear();
-  std::vector<char> keep(s.size(), 1);
-  for (std::size_t a = 0; a < s.size(); ++a) {
-    const int q = home_rank(s, a);
-    if (q == rank_) continue;
-    pack(s, a, send_buffer_[q]);
-    keep[a] = 0;
-  }
-  exchange(send_buffer_, recv_buffer_, particle_record);
-  s.compact(keep);
-  for (std::size_t k = 0; k < recv_buffer_.size(); k += particle_record) append(s, &recv_buffer_[k]);
-  s.refresh_owner_indices();
-  owned_ = s.size();
+  hand_over(s, true);
   return true;
 }
 
@@ -192,11 +180,15 @@ void DomainDecomposition::exchange(const std::vector<std::vector<double>>& send,
 void DomainDecomposition::migrate(ParticleStore& s) {
   if (ranks_ == 1) return;
   if (s.size() != owned_) throw std::logic_error("migrate: ghosts present");
+  hand_over(s, false);
+}
+
+void DomainDecomposition::hand_over(ParticleStore& s, bool walls_too) {
   for (auto& b : send_buffer_) b.clear();
   std::vector<char> keep(s.size(), 1);
   for (std::size_t a = 0; a < s.size(); ++a) {
-    if (s.kind[a] != Kind::fluid) continue;
-    const int q = slab_of(s.x[a]);
+    if (!walls_too && s.kind[a] != Kind::fluid) continue;
+    const int q = home_rank(s, a);
     if (q == rank_) continue;
     pack(s, a, send_buffer_[q]);
     keep[a] = 0;

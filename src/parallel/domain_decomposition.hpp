@@ -103,6 +103,8 @@ public:
 private:
   int slab_of(double x) const;
   int home_rank(const ParticleStore& s, std::size_t a) const;
+  // Sends every owned particle (fluid only unless walls_too) whose home rank is another to it.
+  void hand_over(ParticleStore& s, bool walls_too);
   void exchange(const std::vector<std::vector<double>>& send, std::vector<double>& received,
                 int record);
 

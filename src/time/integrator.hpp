@@ -143,8 +143,8 @@ private:
   // lap q = rho div u^n / dt (Eqs. 7, 8 with F_e = 0), the source kept only at the new
   // particles and their neighbours; q is no pressure of the flow and is dropped. Without it the
   // step's own projection removes the resampling divergence, and its pressure carries a pulse
-  // that the body feels (doc/refinement.md: Cd jumps of 0.25-0.34 on the graded Re = 20 circle
-  // at adaptation steps, 0.013-0.041 with it and the daughters' linear velocities).
+  // that the body feels (studies/resampling_pulse: the graded Re = 20 circle's largest Cd jump
+  // 0.34 plain, 0.041 projected).
   void project_resampled_velocity();
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10

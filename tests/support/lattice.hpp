@@ -11,6 +11,17 @@
 
 namespace isph::test {
 
+/// The doubly periodic unit square [0, 1) x [0, 1).
+inline DomainBox unit_periodic_square() {
+  DomainBox box;
+  box.x_min = 0;
+  box.length_x = 1;
+  box.y_min = 0;
+  box.length_y = 1;
+  box.periodic_y = true;
+  return box;
+}
+
 /// A doubly periodic unit-square lattice of n x n fluid particles with its neighbour list.
 struct PeriodicLattice {
   ParticleStore particles;
@@ -18,14 +29,9 @@ struct PeriodicLattice {
   NeighbourList list;
   double dr, h;
 
-  PeriodicLattice(int n, double h_over_dr, KernelType kernel = KernelType::quintic) {
+  PeriodicLattice(int n, double h_over_dr, KernelType kernel = KernelType::quintic) : box(unit_periodic_square()) {
     dr = 1.0 / n;
     h = h_over_dr * dr;
-    box.x_min = 0;
-    box.length_x = 1;
-    box.y_min = 0;
-    box.length_y = 1;
-    box.periodic_y = true;
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
         particles.push_back((i + 0.5) * dr, (j + 0.5) * dr, Kind::fluid, Wall::none, -1, 0, 0);
@@ -72,14 +78,10 @@ struct GradedPeriodicLattice {
   double dr, h;  // of the coarse level
 
   GradedPeriodicLattice(int n, double h_over_dr, double fine_x_min, double fine_x_max,
-                        double jitter = 0, unsigned seed = 1) {
+                        double jitter = 0, unsigned seed = 1)
+      : box(unit_periodic_square()) {
     dr = 1.0 / n;
     h = h_over_dr * dr;
-    box.x_min = 0;
-    box.length_x = 1;
-    box.y_min = 0;
-    box.length_y = 1;
-    box.periodic_y = true;
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> d(-jitter, jitter);
     auto add = [&](double x, double y, double spacing, int level) {
