@@ -277,7 +277,7 @@ TEST(Poiseuille, PressureNoiseAtZoneFacesStaysNearItsLevelAway) {
               uniform.rms[0], uniform.rms[1], uniform.rms[2]);
   // Measured graded 0.0173 / 0.0044 / 0.0117 (means +0.0037 / -0.0030 / +0.0009) against
   // uniform 0.0011 everywhere: merged particles leave the lattice (group centroids) and their
-  // disorder is carried downstream, decaying over about 4 H, and each adaptation step adds a
+  // disorder is carried downstream, and each adaptation step adds a
   // pressure pulse (the test below). The faces themselves add less than a factor 1.5 to the
   // coarse side's noise. Bounds: the measured state with a margin (a regression guard; the
   // 10-16x over the uniform run is open work, doc/refinement.md).
@@ -325,8 +325,8 @@ TEST(Poiseuille, ProjectedResamplingRemovesThePressurePulseOfAdaptation) {
               "largest %.4f, median %.4f; plain largest %.4f, median %.4f\n",
               largest[0], median[0], largest[1], median[1]);
   // Measured largest 0.168 against 0.282 (medians 0.012 both): the pulse is cut by 40 % here; on
-  // the graded circle the body's Cd jumps fall 10-20 fold (doc/refinement.md). What is left
-  // is not the new particles' divergence (projecting it repeatedly does not remove it).
+  // the graded circle the body's largest Cd jump falls 8 fold (doc/refinement.md, also on what
+  // is left).
   EXPECT_LT(largest[0], 0.75 * largest[1]);
   EXPECT_LT(std::fabs(median[0] - median[1]), 0.5 * median[1]);  // between adaptations: alike
 }
