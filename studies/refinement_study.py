@@ -5,7 +5,8 @@ Cd (mean over the steady window) and Lr, and the graded run's share of the unifo
 particles and wall time and its Cd and Lr differences.
 The uniform D/40 rows are those of doc/validation.md, "Accuracy against run time"
 (`run/error_vs_time --drs "0.1 0.05 0.025" --sequence ...`, modern scheme, from the D/20 state).
-usage: refinement_study.py OUT RUN_DIR...   writes OUT/refinement_study.md and .csv"""
+usage: refinement_study.py OUT RUN_DIR...   writes OUT/refinement_study.md and .csv
+(rows in the order given; RUN_DIR may lie under another OUT, e.g. an earlier code's runs)"""
 import math
 import os
 import re
@@ -31,7 +32,14 @@ def resolution_label(run_dir):
             if m:
                 values[m.group(1)] = float(m.group(2))
     per_d = values["diameter"] / values["dr"]
-    return "graded " + "-".join(f"D/{per_d * 2 ** level:g}" for level in range(int(values.get("levels", 0)) + 1))
+    resampling = "plain"  # runs from before the key existed resampled that way
+    with open(os.path.join(run_dir, "parameters.nml")) as f:
+        for line in f:
+            m = re.match(r"\s*resampling\s*=\s*'(\w+)'", line)
+            if m:
+                resampling = m.group(1)
+    levels = "-".join(f"D/{per_d * 2 ** level:g}" for level in range(int(values.get("levels", 0)) + 1))
+    return f"graded {levels}, {resampling} resampling"
 
 
 def main():
@@ -41,11 +49,13 @@ def main():
     md = ["| case | resolution | particles (share) | steps | wall time (share) | Cd (difference) | Lr (difference) | status |",
           "|---|---|---|---|---|---|---|---|"]
     rows = []
+    shown = set()  # cases whose uniform row is in the table
     for d in run_dirs:
         case = re.sub(r"_graded.*$", "", os.path.basename(d.rstrip("/")))
         ref = UNIFORM_D40.get(case)
         ended, status = run_status(d)
-        if ref:
+        if ref and case not in shown:
+            shown.add(case)
             wall = f"{ref['wall_min']:.1f} min" if ref["wall_min"] else "-"
             md.append(f"| {case} | uniform D/40 | {ref['particles']} | {ref['steps'] or '-'} | {wall} | "
                       f"{ref['cd']:.3f} | {ref['lr']:.3f} | doc/validation.md |")
