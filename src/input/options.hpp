@@ -14,6 +14,9 @@ enum class BodyShape { circle, square, none };
 enum class SchemePreset { lee2007, modern };
 enum class KernelType { quintic, cubic, wendland2 };
 enum class ViscousForm { monaghan, morris };
+// Where the viscous sum takes its consistency correction (sph/operators.hpp, Fatehi & Manzari
+// 2011): on graded runs only (zones present), or on every run.
+enum class ViscousCorrection { graded_only, always };
 enum class WallPressure { copy_normal, body_force, extrapolated };
 enum class DummyPressurePoint { nearest_edge, foot_point };
 enum class WallVelocity { zero, extrapolated };
@@ -51,6 +54,7 @@ ISPH_OPTION_NAMES(SchemePreset, {"lee2007", SchemePreset::lee2007}, {"modern", S
 ISPH_OPTION_NAMES(KernelType, {"quintic", KernelType::quintic}, {"cubic", KernelType::cubic},
                   {"wendland2", KernelType::wendland2})
 ISPH_OPTION_NAMES(ViscousForm, {"monaghan", ViscousForm::monaghan}, {"morris", ViscousForm::morris})
+ISPH_OPTION_NAMES(ViscousCorrection, {"graded_only", ViscousCorrection::graded_only}, {"always", ViscousCorrection::always})
 ISPH_OPTION_NAMES(WallPressure, {"copy_normal", WallPressure::copy_normal},
                   {"body_force", WallPressure::body_force},
                   {"extrapolated", WallPressure::extrapolated})

@@ -249,6 +249,11 @@ const std::vector<KeySpec>& key_table() {
       real_key("scheme", "h_over_dr", &P::scheme, &SchemeParams::h_over_dr, 1.3, 0.5, 3.0, false,
                "", "smoothing length h over dr; the support must fit in the wall layers"),
       enum_key("scheme", "viscous", &P::scheme, &SchemeParams::viscous, ViscousForm::monaghan, "viscous term: Monaghan (1992) or Morris et al. (1997)"),
+      enum_key("scheme", "viscous_correction", &P::scheme, &SchemeParams::viscous_correction,
+               ViscousCorrection::graded_only,
+               "the viscous sum corrected for linear and quadratic fields (Fatehi & Manzari 2011): "
+               "'graded_only' (runs with &refinement zones, where the plain sum fails at zone faces) "
+               "or 'always'"),
       enum_key("scheme", "wall_pressure", &P::scheme, &SchemeParams::wall_pressure, WallPressure::copy_normal,
                  "dummy pressure: the edge particle's ('copy_normal', the paper's literal rule, "
                  "dp/dn = 0), plus rho F_e . (r_dummy - r_edge) ('body_force', dp/dn = rho F_e . n), "

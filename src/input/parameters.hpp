@@ -33,6 +33,7 @@ struct SchemeParams {
   KernelType kernel;
   double h_over_dr;           // smoothing length over dr
   ViscousForm viscous;
+  ViscousCorrection viscous_correction;
   WallPressure wall_pressure;
   DummyPressurePoint dummy_pressure_point;
   WallVelocity wall_velocity;  // viscous term's wall velocity

@@ -53,7 +53,9 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
       decomposition_(comm, channel_.box, kernel_.support_over_h() * h_max_, channel_.particles),
       cells_(channel_.box, kernel_.support_over_h() * h_min_),
       viscous_(make_viscous_term(params.scheme.viscous, params.kinematic_viscosity(),
-                                 params.scheme.eta2_factor, params.refinement.levels > 0)),
+                                 params.scheme.eta2_factor,
+                                 params.refinement.levels > 0 ||
+                                     params.scheme.viscous_correction == ViscousCorrection::always)),
       wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
       wall_velocity_(make_wall_velocity_rule(params.scheme.wall_velocity)),
       gradient_correction_(make_gradient_correction(params.scheme.gradient_correction)),
