@@ -493,7 +493,7 @@ void Integrator::project_resampled_velocity() {
   // The source: the divergence of u^n where the particles changed (the new particles and their
   // neighbours). Elsewhere it is the divergence left by the last step's motion, which the
   // step's own projection removes as on every step (projected here, the step's pressure loses
-  // that part: Cd jumps of 20 % on the graded circle).
+  // that part, and the body's drag jumps instead).
   auto resampled = [&](std::size_t a) {
     return std::binary_search(resampled_ids_.begin(), resampled_ids_.end(), particles_.id[a]);
   };
