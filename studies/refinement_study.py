@@ -32,7 +32,7 @@ def resolution_label(run_dir):
             if m:
                 values[m.group(1)] = float(m.group(2))
     per_d = values["diameter"] / values["dr"]
-    resampling = "plain"  # runs from before the key existed resampled that way
+    resampling = "plain"  # a parameters.nml without the key: a build whose one rule is 'plain'
     with open(os.path.join(run_dir, "parameters.nml")) as f:
         for line in f:
             m = re.match(r"\s*resampling\s*=\s*'(\w+)'", line)
