@@ -123,6 +123,37 @@ int CellList::ring_stretches(int c, int rings, int* begin, int* end) const {
   return count;
 }
 
+void CellList::largest_within_rings(const std::vector<double>& value, int rings, std::vector<double>& out) const {
+  const int ncell = nx_ * ny_;
+  std::vector<double> own(ncell, 0.0), along_x(ncell, 0.0);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < ncell; ++c)
+    for (std::int32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j)
+      own[c] = std::max(own[c], value[cell_particles_[j]]);
+  // A square block's maximum, separably: along x (periodic), then along y.
+  const int rx = std::min(rings, (nx_ - 1) / 2), ry = std::min(rings, (ny_ - 1) / 2);
+#pragma omp parallel for schedule(static)
+  for (int cy = 0; cy < ny_; ++cy)
+    for (int cx = 0; cx < nx_; ++cx) {
+      double m = 0;
+      for (int o = -rx; o <= rx; ++o) m = std::max(m, own[cy * nx_ + (cx + o + nx_) % nx_]);
+      along_x[cy * nx_ + cx] = m;
+    }
+  out.assign(ncell, 0.0);
+#pragma omp parallel for schedule(static)
+  for (int cy = 0; cy < ny_; ++cy)
+    for (int cx = 0; cx < nx_; ++cx) {
+      double m = 0;
+      for (int o = -ry; o <= ry; ++o) {
+        int y = cy + o;
+        if (box_.periodic_y) y = (y + ny_) % ny_;
+        else if (y < 0 || y >= ny_) continue;
+        m = std::max(m, along_x[y * nx_ + cx]);
+      }
+      out[cy * nx_ + cx] = m;
+    }
+}
+
 namespace {
 // The four per-pair arrays a build writes, grown in steps of 1/16 as rows are appended.
 struct PairArrays {
@@ -149,8 +180,8 @@ struct PairArrays {
 // the arrays in registers in the candidate loop.
 template <class H>
 std::size_t collect_row_pairs(const CellList& cells, const DomainBox& box, const double* x,
-                              const double* y, H h, double support_over_h, std::size_t first,
-                              std::size_t last, std::int32_t* count, PairArrays& out) {
+                              const double* y, H h, double support_over_h, const double* nearby_h,
+                              std::size_t first, std::size_t last, std::int32_t* count, PairArrays& out) {
   const std::int32_t* members = cells.cell_particles().data();
   // (support x h_ab)^2, one number on a uniform set.
   double uniform_radius2 = 0;
@@ -165,10 +196,9 @@ std::size_t collect_row_pairs(const CellList& cells, const DomainBox& box, const
     }
   };
   // Per-particle sizes: the rings of cells each row needs for its largest pair support.
-  double h_max = 0, inv_cell = 1.0 / cells.cell_width();
+  const double inv_cell = 1.0 / cells.cell_width();
   int uniform_rings = 1;
-  if constexpr (!std::is_same_v<H, UniformValue>) h_max = h.largest;
-  else uniform_rings = std::max(1, static_cast<int>(std::ceil(support_over_h * h[0] * inv_cell - 1e-12)));
+  if constexpr (std::is_same_v<H, UniformValue>) uniform_rings = std::max(1, static_cast<int>(std::ceil(support_over_h * h[0] * inv_cell - 1e-12)));
   std::size_t k = 0;
   for (std::size_t a = first; a < last; ++a) {
     int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
@@ -179,9 +209,12 @@ std::size_t collect_row_pairs(const CellList& cells, const DomainBox& box, const
       if (uniform_rings == 1) m = cells.neighbour_stretches(cells.cell_of(x[a], y[a]), begin, end);
       else m = cells.ring_stretches(cells.cell_of(x[a], y[a]), uniform_rings, begin, end);
     } else {
-      const double reach = support_over_h * pair_smoothing_length(h[a], h_max);
+      // The largest h near a's cell, not the run's: inside a fine zone a fine particle then
+      // walks the 3 x 3 block, not the rings a coarse neighbour would need.
+      const int c = cells.cell_of(x[a], y[a]);
+      const double reach = support_over_h * pair_smoothing_length(h[a], std::max(h[a], nearby_h[c]));
       const int rings = std::max(1, static_cast<int>(std::ceil(reach * inv_cell - 1e-12)));
-      m = cells.ring_stretches(cells.cell_of(x[a], y[a]), rings, begin, end);
+      m = cells.ring_stretches(c, rings, begin, end);
     }
     std::size_t candidates = 0;
     for (int s = 0; s < m; ++s) candidates += end[s] - begin[s];
@@ -213,6 +246,15 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
                           const std::vector<double>& y, const std::vector<double>& h,
                           double support_over_h, NeighbourList& list, std::size_t rows) {
   const std::size_t n = std::min(rows, x.size());
+  // On a set of several sizes, the largest h within the reach of the largest pair support of
+  // each cell (any neighbour b of a lies there, so a's reach with it bounds every pair of a).
+  std::vector<double>& nearby_h = list.nearby_h;
+  visit_values(h, [&](auto h_of) {
+    if constexpr (!std::is_same_v<decltype(h_of), UniformValue>) {
+      const double widest = support_over_h * h_of.largest;
+      cells.largest_within_rings(h, static_cast<int>(std::ceil(widest / cells.cell_width() - 1e-12)), nearby_h);
+    }
+  });
   std::vector<std::int32_t>& count = list.row_count;
   count.resize(n);
   list.offset.resize(n + 1);
@@ -232,8 +274,8 @@ void build_neighbour_list(const CellList& cells, const DomainBox& box, const std
     const std::size_t first = n * thread / threads, last = n * (thread + 1) / threads;
     std::size_t k = 0;
     visit_values(h, [&](auto h_of) {
-      k = collect_row_pairs(cells, box, x.data(), y.data(), h_of, support_over_h, first, last,
-                            count.data(), out);
+      k = collect_row_pairs(cells, box, x.data(), y.data(), h_of, support_over_h, nearby_h.data(),
+                            first, last, count.data(), out);
     });
 #pragma omp barrier
 #pragma omp single

@@ -66,6 +66,10 @@ public:
   int ring_stretches(int cell, int rings, int* begin, int* end) const;
   static constexpr int max_rings = 32;
   static constexpr int max_ring_stretches = 2 * (2 * max_rings + 1);
+  /// Per cell, the largest of `value` (one entry per binned particle) over the cells within
+  /// `rings` cells of it (0 where none holds a particle): how far a particle in that cell may
+  /// have to look, on a set of several sizes.
+  void largest_within_rings(const std::vector<double>& value, int rings, std::vector<double>& out) const;
   /// The narrower of the cell's two sides.
   double cell_width() const { return std::min(1.0 / inv_cell_x_, 1.0 / inv_cell_y_); }
 
@@ -85,6 +89,7 @@ struct NeighbourList {
   std::vector<std::int32_t> index;
   std::vector<double> dx, dy, r2, F;
   std::vector<std::int32_t> row_count;  // scratch of the build, kept to avoid reallocation
+  std::vector<double> nearby_h;         // scratch: per cell, the largest h within reach
   /// Pairs found by the second and later OpenMP threads, before they are copied into place
   /// (the first thread's rows come first and are written in place); kept between builds.
   struct PairBuffer {
@@ -94,7 +99,7 @@ struct NeighbourList {
   std::vector<PairBuffer> thread_pairs;
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
   std::size_t held_bytes() const {
-    std::size_t bytes = isph::held_bytes(offset, index, dx, dy, r2, F, row_count);
+    std::size_t bytes = isph::held_bytes(offset, index, dx, dy, r2, F, row_count, nearby_h);
     for (const PairBuffer& b : thread_pairs) bytes += isph::held_bytes(b.index, b.dx, b.dy, b.r2);
     return bytes;
   }

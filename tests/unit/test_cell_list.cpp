@@ -13,7 +13,10 @@ using namespace isph;
 
 namespace {
 
-void compare_with_brute_force(bool periodic_y) {
+// Mixed sizes: h = radius for x < 0, radius / 2 for 0 <= x < 2, radius / 4 beyond, and every
+// 50th particle of the finest zone at radius (a stray coarse particle among fine ones); pairs
+// closer than (h_a + h_b) / 2, cells one smallest h wide.
+void compare_with_brute_force(bool periodic_y, bool mixed_sizes = false) {
   DomainBox box{-3.0, 7.0, -1.0, 2.5, periodic_y};
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> ux(box.x_min, box.x_min + box.length_x);
@@ -29,17 +32,22 @@ void compare_with_brute_force(bool periodic_y) {
     y.push_back(0.3);
   }
   const double radius = 0.37;
-  CellList cells(box, radius);
+  std::vector<double> h(x.size(), radius);
+  if (mixed_sizes)
+    for (std::size_t i = 0; i < x.size(); ++i)
+      h[i] = x[i] < 0 ? radius : x[i] < 2 ? radius / 2 : i % 50 == 0 ? radius : radius / 4;
+  CellList cells(box, mixed_sizes ? radius / 4 : radius);
   cells.bin(x, y);
   NeighbourList list;
-  build_neighbour_list(cells, box, x, y, std::vector<double>(x.size(), radius), 1.0, list);
+  build_neighbour_list(cells, box, x, y, h, 1.0, list);
   std::size_t wrapped = 0;
   for (std::size_t a = 0; a < x.size(); ++a) {
     std::set<int> expected, found;
     for (std::size_t b = 0; b < x.size(); ++b) {
       if (a == b) continue;
       const double dx = box.wrap_dx(x[a] - x[b]), dy = box.wrap_dy(y[a] - y[b]);
-      if (dx * dx + dy * dy < radius * radius) {
+      const double reach = (h[a] + h[b]) / 2;
+      if (dx * dx + dy * dy < reach * reach) {
         expected.insert(static_cast<int>(b));
         wrapped += std::fabs(x[a] - x[b]) > 0.5 * box.length_x;
       }
@@ -60,6 +68,10 @@ void compare_with_brute_force(bool periodic_y) {
 
 TEST(CellList, MatchesBruteForcePeriodicX) { compare_with_brute_force(false); }
 TEST(CellList, MatchesBruteForceDoublyPeriodic) { compare_with_brute_force(true); }
+TEST(CellList, MatchesBruteForceWithParticlesOfThreeSizes) {
+  compare_with_brute_force(false, true);
+  compare_with_brute_force(true, true);
+}
 
 TEST(CellList, SameListForAnyThreadCountAndForAPrefixOfRows) {
   // The build splits the rows over OpenMP threads (the first writes in place, the others are

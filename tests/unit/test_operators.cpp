@@ -110,10 +110,11 @@ TEST(Operators, PpeLaplacianConvergesAtSecondOrder) {
 
 namespace {
 // nu lap u for the divergence-free field u = (sin kx cos ky, -cos kx sin ky): -2 k^2 nu u.
-double viscous_error(const PeriodicLattice& L, ViscousForm form, double eta2_factor = 0.01) {
+double viscous_error(const PeriodicLattice& L, ViscousForm form, double eta2_factor = 0.01,
+                     bool corrected = false) {
   const auto& s = L.particles;
   const double nu = 0.05;
-  auto term = make_viscous_term(form, nu, eta2_factor);
+  auto term = make_viscous_term(form, nu, eta2_factor, corrected);
   std::vector<double> u(L.size()), v(L.size()), ax, ay;
   for (std::size_t i = 0; i < L.size(); ++i) {
     u[i] = std::sin(k2pi * s.x[i]) * std::cos(k2pi * s.y[i]);
@@ -149,6 +150,33 @@ TEST(Operators, MorrisViscousTermConverges) {
       [](const PeriodicLattice& L) { return viscous_error(L, ViscousForm::morris, 1e-10); }, &e_fine);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(e_fine, 0.02);
+}
+
+// The particles of a run are not on a lattice: shifting keeps them near one, a few tenths of
+// dr off. With a fixed relative disorder the plain sum is inconsistent (its weights no longer
+// give the Laplacian's moments: the error grows as dr falls), while the sum corrected for
+// linear and quadratic fields (scheme.viscous_correction = 'always', the graded runs' form)
+// stays bounded, at the anisotropy of the disordered second moments that its scalar
+// normalisation leaves. Printed, jitter 0.2 dr, n = 20 / 40 / 80: Morris plain 0.42 / 0.66 /
+// 1.51, corrected 0.062 / 0.079 / 0.096; Monaghan plain 1.20 / 3.14 / 7.30, corrected 0.18 /
+// 0.23 / 0.28.
+TEST(Operators, CorrectedViscousTermStaysConsistentOnADisorderedLattice) {
+  for (ViscousForm form : {ViscousForm::morris, ViscousForm::monaghan}) {
+    double plain[3], corrected[3];
+    for (int level = 0; level < 3; ++level) {
+      PeriodicLattice L(20 << level, 1.3);
+      L.jitter(0.2, 7);
+      plain[level] = viscous_error(L, form, 0.01, false);
+      corrected[level] = viscous_error(L, form, 0.01, true);
+    }
+    std::printf("%s viscous term, lattice jittered by 0.2 dr, n = 20 / 40 / 80: relative error plain %.4f / %.4f / %.4f, "
+                "corrected %.4f / %.4f / %.4f\n",
+                option_name(form).c_str(), plain[0], plain[1], plain[2], corrected[0], corrected[1], corrected[2]);
+    EXPECT_GT(plain[2], 2.5 * plain[0]) << option_name(form);  // inconsistent: grows as 1/dr
+    EXPECT_LT(corrected[2], 1.7 * corrected[0]) << option_name(form);
+    EXPECT_LT(corrected[2], 0.1 * plain[2]) << option_name(form);
+    EXPECT_LT(corrected[2], form == ViscousForm::morris ? 0.12 : 0.35) << option_name(form);
+  }
 }
 
 TEST(Operators, PairForcesAreAntisymmetric) {
