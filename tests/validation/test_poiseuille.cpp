@@ -111,6 +111,24 @@ TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
   EXPECT_LT(v_fine, 0.01);
 }
 
+// scheme.viscous_correction = 'always' on a uniform channel: the corrected viscous sum
+// (sph/operators.hpp) must reach the profile, closer than the plain sum (printed: 0.0077 and
+// 0.0027 at H/10 and H/20 against the plain 0.0086 and 0.0051: next to the plates, where the
+// dummies carry the mirrored velocities, the plain sum's weights are not those of a full
+// lattice's support).
+TEST(Poiseuille, CorrectedViscousSumApproachesTheAnalyticProfile) {
+  double v_fine = 0, unused = 0;
+  const double coarse = profile_error(0.1, {"scheme.scheme=modern", "scheme.viscous_correction=always"}, &unused);
+  const double fine = profile_error(0.05, {"scheme.scheme=modern", "scheme.viscous_correction=always"}, &v_fine);
+  const double fine_plain = profile_error(0.05, {"scheme.scheme=modern"}, &unused);
+  std::printf("Poiseuille (modern, corrected viscous sum): max error %.4f at dr = H/10, %.4f at dr = H/20 "
+              "(plain sum %.4f)\n", coarse, fine, fine_plain);
+  EXPECT_LT(fine, 0.03);
+  EXPECT_LT(fine, coarse);
+  EXPECT_LT(v_fine, 0.01);
+  EXPECT_LT(fine, 0.8 * fine_plain);
+}
+
 // scheme.position_update: over one step of the accelerating start (from rest, so u^n differs
 // from u^{n+1} everywhere) every fluid particle moves by dt u^{n+1} (Eq. 9) or by
 // dt (u^n + u^{n+1}) / 2 (trapezoidal), and the trapezoidal run still reaches the profile.
