@@ -16,21 +16,23 @@ namespace {
 
 class CopyAlongNormal final : public WallPressureRule {
 public:
-  void offsets(const ParticleStore& s, double, double, std::vector<double>& offset) const override {
+  void offsets(const ParticleStore& s, double, double, double, std::vector<double>& offset) const override {
     offset.assign(s.size(), 0.0);
   }
 };
 
 class BodyForceBalance final : public WallPressureRule {
 public:
-  void offsets(const ParticleStore& s, double body_force_x, double density,
+  bool carries_body_force() const override { return true; }
+  void offsets(const ParticleStore& s, double body_force_x, double body_force_y, double density,
                std::vector<double>& offset) const override {
     const std::size_t n = s.size();
     offset.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a)
       offset[a] = s.kind[a] == Kind::dummy
-                      ? density * body_force_x * (s.x[a] - at_dummy_source(s, s.x, a))
+                      ? density * (body_force_x * (s.x[a] - at_dummy_source(s, s.x, a)) +
+                                   body_force_y * (s.y[a] - at_dummy_source(s, s.y, a)))
                       : 0.0;
   }
 };
@@ -38,7 +40,8 @@ public:
 class ExtrapolatedPressure final : public WallPressureRule {
 public:
   bool extrapolates() const override { return true; }
-  void offsets(const ParticleStore& s, double, double, std::vector<double>& offset) const override {
+  bool carries_body_force() const override { return true; }
+  void offsets(const ParticleStore& s, double, double, double, std::vector<double>& offset) const override {
     offset.assign(s.size(), 0.0);
   }
   void apply(ParticleStore&, const std::vector<double>&) const override {}  // solved directly

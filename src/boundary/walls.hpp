@@ -89,8 +89,14 @@ public:
   /// Whether every wall particle is a PPE unknown with an extrapolation row (else dummies
   /// follow their edge particles and are not unknowns).
   virtual bool extrapolates() const { return false; }
-  /// offset[d] for every dummy d (0 elsewhere) given the driving body force F_e (along x).
-  virtual void offsets(const ParticleStore& particles, double body_force_x, double density,
+  /// Whether the wall pressure carries the body force's wall-normal balance (dp/dn = rho f . n).
+  /// The PPE source must then not see the body force's share of u* (dt f) flowing into the
+  /// walls as well, or the pressure takes that balance twice (a fluid at rest under gravity
+  /// then rises at dt g every step: Hydrostatic.*).
+  virtual bool carries_body_force() const { return false; }
+  /// offset[d] for every dummy d (0 elsewhere) given the body force on the fluid: the drive
+  /// F_e along x and gravity along y.
+  virtual void offsets(const ParticleStore& particles, double body_force_x, double body_force_y, double density,
                        std::vector<double>& offset) const = 0;
   /// Sets every dummy's pressure from the solved unknowns (a ghost dummy's is refreshed from
   /// its rank afterwards).
@@ -99,11 +105,12 @@ public:
 
 /// 'copy_normal': offset 0, the paper's "allocated to the dummy particles in their normal
 ///   direction" (dp/dn = 0 at the wall).
-/// 'body_force': offset rho F_e . (r_dummy - r_edge) (r_edge: at_dummy_source of x), the wall-normal momentum balance
-///   dp/dn = rho F_e . n of a wall at rest (viscous part neglected), so the driving force does
-///   not push fluid into the front of the body.
+/// 'body_force': offset rho f . (r_dummy - r_edge) (r_edge: at_dummy_source of x and y; f = (F_e,
+///   physics.gravity_y), the wall-normal momentum balance dp/dn = rho f . n of a wall at rest
+///   (viscous part neglected), so the driving force does not push fluid into the front of the
+///   body and a fluid at rest under gravity keeps its hydrostatic pressure into the wall.
 /// 'extrapolated': Adami et al. (2012) Eq. 27 with the wall at rest,
-///   p_w = [sum_f p_f W_wf + rho F_e . sum_f r_wf W_wf] / sum_f W_wf,
+///   p_w = [sum_f p_f W_wf + rho f . sum_f r_wf W_wf] / sum_f W_wf,
 ///   for edge and dummy particles alike, solved with the PPE (pressure/ppe_solver.hpp).
 std::unique_ptr<WallPressureRule> make_wall_pressure_rule(WallPressure rule);
 

@@ -240,6 +240,8 @@ const std::vector<KeySpec>& key_table() {
                true, "length/time", "U0 = Q/H held by the driving force"),
       real_key("physics", "density", &P::physics, &PhysicsParams::density, 1.0, 0, inf, true,
                "mass/length^2", "fluid density rho"),
+      real_key("physics", "gravity_y", &P::physics, &PhysicsParams::gravity_y, 0.0, -inf, inf, false,
+               "length/time^2", "a uniform body force on the fluid along y (gravity; the cases have none)"),
       enum_key("scheme", "scheme", &P::scheme, &SchemeParams::scheme, SchemePreset::lee2007,
                  "'lee2007': the paper's projection scheme with the defaults below; 'modern': the "
                  "same projection with the preset of doc/design.md \"The modern scheme\" for every "

@@ -26,6 +26,7 @@ struct PhysicsParams {
   double reynolds;       // Re = U0 D / nu
   double bulk_velocity;  // U0 = Q/H [length/time]
   double density;        // rho [mass/length^2]
+  double gravity_y;      // g_y, a body force on the fluid along y [length/time^2] (0: none)
 };
 
 struct SchemeParams {

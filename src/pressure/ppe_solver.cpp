@@ -112,12 +112,13 @@ void wall_row(const ParticleStore& s, std::int32_t a, double density, const Pres
   row.diagonal = options.wall_row_scale;
   if (sum > 0) {
     const double c = options.wall_row_scale / sum;
-    double moment_x = 0;
+    double moment_x = 0, moment_y = 0;
     for (std::int64_t k = walls.offset[i]; k < walls.offset[i + 1]; ++k) {
       row.entries.emplace_back(sys.column_of[walls.fluid[k]], -c * walls.weight[k]);
       moment_x += walls.weight[k] * walls.dx[k];
+      moment_y += walls.weight[k] * walls.dy[k];
     }
-    row.rhs = c * density * options.body_force_x * moment_x;
+    row.rhs = c * density * (options.body_force_x * moment_x + options.body_force_y * moment_y);
   } else if (s.kind[a] == Kind::dummy) {
     // Out of every fluid particle's reach: follows its edge particle (p_w = p_edge).
     row.entries.emplace_back(sys.column_of[s.owner[a]], -options.wall_row_scale);

@@ -83,11 +83,11 @@ void number_unknowns(const ParticleStore& particles, std::size_t owned, bool ren
 struct PressureOptions {
   const Renormalisation* laplacian_correction = nullptr;  // corrected Laplacian weights
   // Extrapolated walls (Adami et al. 2012 Eq. 27): wall particles' rows are
-  //   s [p_w - sum_f W_wf p_f / sum_f W_wf] = s rho F_e . sum_f r_wf W_wf / sum_f W_wf,
+  //   s [p_w - sum_f W_wf p_f / sum_f W_wf] = s rho f . sum_f r_wf W_wf / sum_f W_wf (f: F_e along x and gravity),
   // and a wall particle with no fluid neighbour takes its edge particle's pressure. s scales
   // the rows like the Laplacian rows (their diagonal is about 4 pi W(0) / rho).
   const WallStencil* wall_stencil = nullptr;
-  double body_force_x = 0;
+  double body_force_x = 0, body_force_y = 0;
   double wall_row_scale = 1;
 };
 

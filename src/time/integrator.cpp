@@ -68,6 +68,7 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
                     fluid_volume(channel_.particles, channel_.particles.size()) /
                         (params.geometry.channel_height * params.domain_length())),
       density_(params.physics.density),
+      gravity_y_(params.physics.gravity_y),
       nu_(params.kinematic_viscosity()),
       channel_area_(params.geometry.channel_height * params.domain_length()),
       start_velocity_weight_(position_update_weight(params.scheme.position_update)),
@@ -201,7 +202,7 @@ std::optional<std::string> Integrator::step() {
     project_resampled_velocity();
   predict_velocity();
   divergence_of(u_star_, v_star_);
-  assemble_pressure(state_.body_force);
+  assemble_pressure(state_.body_force, gravity_y_);
   solve_pressure();
   if (!report_.ppe.converged) {
     std::ostringstream msg;
@@ -376,9 +377,18 @@ void Integrator::predict_velocity() {
   }
   state_.body_force = flow_control_.body_force(
       decomposition_.sum(bulk_velocity(particles_, u_star_, channel_area_, owned)), state_.time, dt_);
+  const bool body_force_in_walls = wall_pressure_->carries_body_force();
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < owned; ++a)
-    if (particles_.kind[a] == Kind::fluid) u_star_[a] += dt_ * state_.body_force;
+    if (particles_.kind[a] == Kind::fluid) {
+      u_star_[a] += dt_ * state_.body_force;
+      v_star_[a] += dt_ * gravity_y_;
+    } else if (body_force_in_walls) {
+      // Walls moving with the body force's share of u*: the source (differences of u* only)
+      // is that of u^n + dt (viscous term), the body force's balance being the wall pressure's.
+      u_star_[a] = dt_ * state_.body_force;
+      v_star_[a] = dt_ * gravity_y_;
+    }
   decomposition_.update_ghosts({&u_star_, &v_star_});
 }
 
@@ -394,9 +404,9 @@ void Integrator::divergence_of(const std::vector<double>& u, const std::vector<d
     velocity_divergence(neighbours_, u, v, particles_.volume, divergence_, gradient_correction_->matrices());
 }
 
-void Integrator::assemble_pressure(double body_force) {
+void Integrator::assemble_pressure(double body_force_x, double body_force_y) {
   ScopedStage timer(times_, Stage::ppe_assembly);
-  wall_pressure_->offsets(particles_, body_force, density_, dummy_offset_);
+  wall_pressure_->offsets(particles_, body_force_x, body_force_y, density_, dummy_offset_);
   PressureOptions options;
   // Both corrections renormalised: the gradient's matrices serve the Laplacian too.
   if (laplacian_correction_->matrices())
@@ -404,7 +414,8 @@ void Integrator::assemble_pressure(double body_force) {
                                                                     : laplacian_correction_->matrices();
   if (wall_pressure_->extrapolates()) {
     options.wall_stencil = &wall_stencil_;
-    options.body_force_x = body_force;
+    options.body_force_x = body_force_x;
+    options.body_force_y = body_force_y;
     // About the diagonal of a Laplacian row: 2 V / rho sum_b |F_ab| ~ 4 pi W(0) / rho.
     options.wall_row_scale = kernel_.visit(h_min_, [&](auto kernel) {
       return 4 * M_PI * kernel.W(0) / density_;
@@ -505,7 +516,7 @@ void Integrator::project_resampled_velocity() {
     for (std::int64_t k = neighbours_.offset[a]; k < neighbours_.offset[a + 1] && !near; ++k) near = resampled(neighbours_.index[k]);
     if (!near) divergence_[a] = 0;
   }
-  assemble_pressure(0.0);
+  assemble_pressure(0.0, 0.0);
   std::fill(particles_.p.begin(), particles_.p.end(), 0.0);  // no warm start: q is not p
   solve_pressure();
   const bool converged = report_.ppe.converged;
@@ -541,7 +552,7 @@ void Integrator::correct_velocity() {
     if (particles_.kind[a] != Kind::fluid) continue;
     particles_.u[a] = u_star_[a] - dt_ * grad_x_[a];
     particles_.v[a] = v_star_[a] - dt_ * grad_y_[a];
-    const double fx = visc_x_[a] + state_.body_force - grad_x_[a], fy = visc_y_[a] - grad_y_[a];
+    const double fx = visc_x_[a] + state_.body_force - grad_x_[a], fy = visc_y_[a] + gravity_y_ - grad_y_[a];
     max_acceleration = std::max(max_acceleration, std::hypot(fx, fy));
   }
   state_.max_acceleration = decomposition_.max(max_acceleration);

@@ -136,7 +136,7 @@ private:
   void divergence_of(const std::vector<double>& u, const std::vector<double>& v);  // Eq. 11
   // Eq. 7 with that divergence and the Laplacian of Eq. 13, the dummies' offsets for the body
   // force F_e = body_force
-  void assemble_pressure(double body_force);
+  void assemble_pressure(double body_force_x, double body_force_y);
   void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
   // After splits and merges (graded runs): the velocity field, divergence-free on the particles
   // it was projected on, is projected onto the new ones, u^n -= dt grad q / rho with
@@ -190,7 +190,7 @@ private:
   StageTimes times_;
 
   // Physical constants of the run.
-  double density_, nu_, channel_area_;
+  double density_, gravity_y_, nu_, channel_area_;  // gravity_y_: physics.gravity_y
   double fluid_mass_ = 0;  // sum of the fluid masses over all ranks
   // Weight of u^n in the move, r += dt ((1 - w) u^{n+1} + w u^n): 0 for Eq. 9, 1/2 for the
   // trapezoidal rule (scheme.position_update).

@@ -127,7 +127,7 @@ double dummy_foot_error(const std::string& point, double* edge_spacing) {
   for (std::size_t a = 0; a < s.size(); ++a) s.p[a] = s.kind[a] == Kind::edge ? linear(s.x[a], s.y[a]) : 0.0;
   auto rule = make_wall_pressure_rule(WallPressure::copy_normal);
   std::vector<double> offset;
-  rule->offsets(s, 0.0, 1.0, offset);
+  rule->offsets(s, 0.0, 0.0, 1.0, offset);
   rule->apply(s, offset);
   double worst = 0, owner_offset = 0;
   int dummies = 0, partnered = 0;
@@ -182,7 +182,7 @@ TEST(WallPressure, PressureRowsEliminateInterpolatedDummiesExactly) {
     divergence[a] = std::cos(s.x[a] + s.y[a]);
   }
   auto rule = make_wall_pressure_rule(WallPressure::body_force);
-  rule->offsets(s, 0.7, 1.0, offset);
+  rule->offsets(s, 0.7, 0.0, 1.0, offset);
   rule->apply(s, offset);
   const double rho = 1.0, dr = 0.1, dt = 0.01, h = c.params.smoothing_length(), eta2 = 0.01 * h * h;
   assemble_pressure_system(c.list, s, divergence, offset, dt, rho, 0.01, -1, sys);
