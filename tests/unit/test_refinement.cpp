@@ -40,6 +40,19 @@ Parameters zones_elsewhere() {
                          "refinement.level2_y_min=-0.5", "refinement.level2_y_max=0.5"});
 }
 
+// The neighbour list of the two-zone channel's particles (cells one finest support wide).
+NeighbourList two_zone_neighbours(const Parameters& p, const DomainBox& box, const ParticleStore& s) {
+  CellList cells(box, 3 * RefinementZones(p).smoothing_length(2));
+  cells.bin(s.x, s.y);
+  NeighbourList list;
+  build_neighbour_list(cells, box, s.x, s.y, s.h, 3.0, list);
+  Kernel(KernelType::quintic).visit(1.0, [&](auto k) {
+    fill_kernel_gradients(k, s.h, list);
+    return 0;
+  });
+  return list;
+}
+
 // The key the input refuses (empty if accepted).
 std::string refused_key(const std::vector<std::string>& keys) {
   try {
@@ -342,14 +355,7 @@ TEST(Refinement, ViscousTermIsExactForAQuadraticFieldAcrossZoneFaces) {
     s.u[a] = (s.y[a] - 0.3) * (s.y[a] - 0.3);
     s.v[a] = (s.x[a] - 1.0) * (s.x[a] - 1.0);
   }
-  CellList cells(ch.box, 3 * RefinementZones(p).smoothing_length(2));
-  cells.bin(s.x, s.y);
-  NeighbourList list;
-  build_neighbour_list(cells, ch.box, s.x, s.y, s.h, 3.0, list);
-  Kernel(KernelType::quintic).visit(1.0, [&](auto k) {
-    fill_kernel_gradients(k, s.h, list);
-    return 0;
-  });
+  const NeighbourList list = two_zone_neighbours(p, ch.box, s);
   const double nu = 0.05;
   for (ViscousForm form : {ViscousForm::morris, ViscousForm::monaghan}) {
     const auto viscous = make_viscous_term(form, nu, p.scheme.eta2_factor, true);
@@ -391,14 +397,7 @@ TEST(Refinement, WallSharesOfTheCorrectedViscousSumAddUpToEachRow) {
     s.u[a] = 1 + 0.3 * d(rng);
     s.v[a] = 0.3 * d(rng);
   }
-  CellList cells(ch.box, 3 * RefinementZones(p).smoothing_length(2));
-  cells.bin(s.x, s.y);
-  NeighbourList list;
-  build_neighbour_list(cells, ch.box, s.x, s.y, s.h, 3.0, list);
-  Kernel(KernelType::quintic).visit(1.0, [&](auto k) {
-    fill_kernel_gradients(k, s.h, list);
-    return 0;
-  });
+  const NeighbourList list = two_zone_neighbours(p, ch.box, s);
   std::vector<std::size_t> fluid_rows;
   for (std::size_t a = 0; a < s.size(); ++a)
     if (s.kind[a] == Kind::fluid) fluid_rows.push_back(a);
