@@ -1,7 +1,5 @@
 #include "diagnostics/forces.hpp"
 
-#include <vector>
-
 namespace isph {
 
 WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wall,
@@ -19,32 +17,11 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
       const double w = pair_scale * (s.p[a] + s.p[b] - 2 * level) * list.F[k];
       f.pressure_x += w * r_ab_x;
       f.pressure_y += w * r_ab_y;
-      if (viscous.corrected()) continue;
       double ax = 0, ay = 0;
       viscous.pair(u[a] - u[b], v[a] - v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], s.volume[b],
                    pair_smoothing_length(s.h[a], s.h[b]), ax, ay);
       f.viscous_x -= s.mass[a] * ax;
       f.viscous_y -= s.mass[a] * ay;
-    }
-  }
-  if (viscous.corrected()) {
-    // The corrected sum is not a sum of pair terms: the wall's share of each neighbouring fluid
-    // row's acceleration, from that row (owned fluid rows; their wall neighbours may be ghosts).
-    std::vector<char> next_to_wall(list.rows(), 0);
-#pragma omp parallel for schedule(static)
-    for (std::size_t a = 0; a < list.rows(); ++a) {
-      if (s.kind[a] != Kind::fluid) continue;
-      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1] && !next_to_wall[a]; ++k)
-        next_to_wall[a] = s.wall[list.index[k]] == wall;
-    }
-    std::vector<std::size_t> rows;
-    for (std::size_t a = 0; a < list.rows(); ++a)
-      if (next_to_wall[a]) rows.push_back(a);
-    std::vector<double> ax, ay;
-    viscous.wall_shares(list, s, u, v, rows, wall, ax, ay);
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      f.viscous_x -= s.mass[rows[i]] * ax[i];
-      f.viscous_y -= s.mass[rows[i]] * ay[i];
     }
   }
   return f;

@@ -1,8 +1,6 @@
 // Force of the fluid on a wall (the body or the plates), from the same pair interactions the
 // fluid feels (Eqs. 10 and 12): the pair force on wall particle b from fluid particle a is minus
-// the force on a from b, so the sums conserve momentum exactly. With the corrected viscous sum
-// (scheme.viscous_correction, refinement zones) the viscous part is the wall's share of each
-// neighbouring fluid row's corrected acceleration (ViscousTerm::wall_shares).
+// the force on a from b, so the sums conserve momentum exactly.
 //
 // Cd = 2 F_x / (rho U0^2 D), Cl = 2 F_y / (rho U0^2 D) (equations.md). The driving body force
 // acts on the fluid only, so the mean pressure gradient it replaces adds nothing here.

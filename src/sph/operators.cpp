@@ -158,26 +158,19 @@ public:
   // grad u_a from the same neighbours (renormalised: exact for linear u), is taken out of each
   // pair's velocity difference, and the sum is scaled to be exact for |r - r_a|^2: the
   // corrected Laplacian of Fatehi & Manzari (2011) in its scalar-normalised form.
-  // Every pair of the row counts (accelerations()); else only the pairs `counted(b)` accepts
-  // enter the sums the correction is applied to (wall_share()).
-  struct WholeRow {
-    bool operator()(std::int32_t) const { return true; }
-  };
-
-  template <class H, class V, class Counted = WholeRow>
+  template <class H, class V>
   void graded_row(const NeighbourList& list, std::size_t a, H h, V volume, const std::vector<double>& u,
-                  const std::vector<double>& v, double& ax, double& ay, Counted counted = {}) const {
-    constexpr bool whole_row = std::is_same_v<Counted, WholeRow>;
-    double moment = 0;
+                  const std::vector<double>& v, double& ax, double& ay) const {
+    double sx = 0, sy = 0, moment = 0;
     double mxx = 0, mxy = 0, myy = 0, gux = 0, guy = 0, gvx = 0, gvy = 0;  // sum V F r (x) r, sum V F du (x) r
-    double sx = 0, sy = 0;                    // of the counted pairs: the plain sum,
-    double wx = 0, wy = 0;                    // Morris: the pair weights times r,
-    double txxx = 0, txxy = 0, txyy = 0, tyyy = 0;  // Monaghan: c r (x) r (x) r
+    double wx = 0, wy = 0;                    // Morris: sum of the pair weights times r
+    double txxx = 0, txxy = 0, txyy = 0, tyyy = 0;  // Monaghan: sum of c r (x) r (x) r
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
       const std::int32_t b = list.index[k];
       const double dx = list.dx[k], dy = list.dy[k], r2 = list.r2[k], F = list.F[k];
       const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
       const double u_ab = u[a] - u[b], v_ab = v[a] - v[b], vf = volume[b] * F;
+      Pair::add(nu_ * volume[b], eta2, u_ab, v_ab, dx, dy, r2, F, sx, sy);
       moment += vf * r2 * r2 / (r2 + eta2);
       mxx += vf * dx * dx;
       mxy += vf * dx * dy;
@@ -186,10 +179,6 @@ public:
       guy -= vf * u_ab * dy;
       gvx -= vf * v_ab * dx;
       gvy -= vf * v_ab * dy;
-      if constexpr (!whole_row) {
-        if (!counted(b)) continue;
-      }
-      Pair::add(nu_ * volume[b], eta2, u_ab, v_ab, dx, dy, r2, F, sx, sy);
       if constexpr (std::is_same_v<Pair, MorrisPair>) {
         const double w = 2.0 * nu_ * vf * r2 / (r2 + eta2);
         wx += w * dx;
@@ -224,33 +213,6 @@ public:
     ax = -2.0 / moment * sx;
     ay = -2.0 / moment * sy;
   }
-
-  void wall_shares(const NeighbourList& list, const ParticleStore& s, const std::vector<double>& u,
-                   const std::vector<double>& v, const std::vector<std::size_t>& rows, Wall wall,
-                   std::vector<double>& ax, std::vector<double>& ay) const override {
-    ax.assign(rows.size(), 0.0);
-    ay.assign(rows.size(), 0.0);
-    const auto on_wall = [&](std::int32_t b) { return s.wall[b] == wall; };
-    visit_resolution(s.h, s.volume, [&](auto h, auto volume) {
-#pragma omp parallel for schedule(static)
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const std::size_t a = rows[i];
-        if (graded_) {
-          graded_row(list, a, h, volume, u, v, ax[i], ay[i], on_wall);
-          continue;
-        }
-        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-          const std::int32_t b = list.index[k];
-          if (!on_wall(b)) continue;
-          const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
-          Pair::add(nu_ * volume[b], eta2, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k], list.r2[k],
-                    list.F[k], ax[i], ay[i]);
-        }
-      }
-    });
-  }
-
-  bool corrected() const override { return graded_; }
 
   void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double volume_b,
             double h_ab, double& ax, double& ay) const override {

@@ -73,16 +73,6 @@ public:
   virtual void accelerations(const NeighbourList& list, const ParticleStore& s,
                              const std::vector<double>& u, const std::vector<double>& v,
                              std::vector<double>& ax, std::vector<double>& ay) const = 0;
-  /// For each fluid particle a of `rows` (each with a row in `list`), the part of its
-  /// acceleration (as accelerations() gives it) that its neighbours on `wall` make. The plain
-  /// sum's part is the sum of their pair terms; the corrected sum's applies a's whole-row
-  /// correction (its velocity gradient and normalisation) to their terms, so that the force on
-  /// a wall is minus what the fluid's momentum equation takes from it.
-  virtual void wall_shares(const NeighbourList& list, const ParticleStore& s, const std::vector<double>& u,
-                           const std::vector<double>& v, const std::vector<std::size_t>& rows, Wall wall,
-                           std::vector<double>& ax, std::vector<double>& ay) const = 0;
-  /// Whether the rows take the corrected form (whose pair terms alone are not the acceleration).
-  virtual bool corrected() const = 0;
   /// Acceleration of a due to b alone (V_b, h_ab of the pair); the force on b is -m_a times this.
   virtual void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F,
                     double volume_b, double h_ab, double& ax, double& ay) const = 0;

@@ -383,51 +383,6 @@ TEST(Refinement, ViscousTermIsExactForAQuadraticFieldAcrossZoneFaces) {
   }
 }
 
-TEST(Refinement, WallSharesOfTheCorrectedViscousSumAddUpToEachRow) {
-  // The force on a wall is minus the part of the fluid's viscous acceleration its particles
-  // make (diagnostics/forces.hpp): the shares of the body, both plates and the fluid itself
-  // must add up to each fluid row's acceleration, for the corrected sum (whose pair terms
-  // alone do not) and the plain one.
-  const Parameters p = default_parameters(two_zones);
-  const Channel ch = build_channel(p);
-  ParticleStore s = ch.particles;
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> d(-1, 1);
-  for (std::size_t a = 0; a < s.size(); ++a) {
-    s.u[a] = 1 + 0.3 * d(rng);
-    s.v[a] = 0.3 * d(rng);
-  }
-  const NeighbourList list = two_zone_neighbours(p, ch.box, s);
-  std::vector<std::size_t> fluid_rows;
-  for (std::size_t a = 0; a < s.size(); ++a)
-    if (s.kind[a] == Kind::fluid) fluid_rows.push_back(a);
-  for (bool corrected : {true, false})
-    for (ViscousForm form : {ViscousForm::morris, ViscousForm::monaghan}) {
-      const auto viscous = make_viscous_term(form, 0.05, p.scheme.eta2_factor, corrected);
-      EXPECT_EQ(viscous->corrected(), corrected);
-      std::vector<double> ax, ay, total_x(fluid_rows.size(), 0.0), total_y(fluid_rows.size(), 0.0);
-      viscous->accelerations(list, s, s.u, s.v, ax, ay);
-      double body_share = 0;
-      for (Wall wall : {Wall::none, Wall::bottom_plate, Wall::top_plate, Wall::body}) {
-        std::vector<double> sx, sy;
-        viscous->wall_shares(list, s, s.u, s.v, fluid_rows, wall, sx, sy);
-        for (std::size_t i = 0; i < fluid_rows.size(); ++i) {
-          total_x[i] += sx[i];
-          total_y[i] += sy[i];
-          if (wall == Wall::body) body_share = std::max(body_share, std::fabs(sx[i]));
-        }
-      }
-      double worst = 0, scale = 0;
-      for (std::size_t i = 0; i < fluid_rows.size(); ++i) {
-        const std::size_t a = fluid_rows[i];
-        worst = std::max({worst, std::fabs(total_x[i] - ax[a]), std::fabs(total_y[i] - ay[a])});
-        scale = std::max({scale, std::fabs(ax[a]), std::fabs(ay[a])});
-      }
-      EXPECT_GT(body_share, 1e-3 * scale);  // the body's share is not empty
-      EXPECT_LT(worst, 1e-11 * scale) << option_name(form) << (corrected ? " corrected" : " plain");
-    }
-}
-
 namespace {
 // The manufactured doubly periodic problem of test_ppe.cpp, p = sin(2 pi x) sin(2 pi y), solved
 // on the given particles (Eq. 13 with per-pair h_ab and the neighbour's volume V_b): the largest
