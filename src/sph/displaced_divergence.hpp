@@ -19,8 +19,9 @@
 
 namespace isph {
 
-/// Eq. 11 for every row of `list` (V_b, h_ab per pair) with the pair vectors r_ab + shift (u_a - u_b) in place of
-/// r_ab (`shift` is a time) and the kernel gradient of those vectors. With `renormalise`, the
+/// Eq. 11 of the field (fu, fv) for every row of `list` (V_b, h_ab per pair) with the pair vectors
+/// r_ab + shift (u_a - u_b) in place of r_ab (`shift` is a time, (u, v) the velocity that moves
+/// the particles) and the kernel gradient of those vectors. With `renormalise`, the
 /// corrected form with the renormalisation matrix of the displaced positions, so that the
 /// divergence stays exact for linear fields there. Pairs that would enter the support during
 /// the shift are not in the list; they would enter at the kernel's edge, where grad W vanishes
@@ -28,6 +29,7 @@ namespace isph {
 template <class K>
 void displaced_velocity_divergence(const ScaledKernel<K>&, const NeighbourList& list,
                                    const std::vector<double>& u, const std::vector<double>& v,
+                                   const std::vector<double>& fu, const std::vector<double>& fv,
                                    double shift, const std::vector<double>& volume_field,
                                    const std::vector<double>& h_field, bool renormalise,
                                    std::vector<double>& div) {
@@ -39,8 +41,8 @@ void displaced_velocity_divergence(const ScaledKernel<K>&, const NeighbourList& 
       double mxx = 0, mxy = 0, myy = 0, gxx = 0, gxy = 0, gyx = 0, gyy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
-        const double du = u[a] - u[b], dv = v[a] - v[b];
-        const double dx = list.dx[k] + shift * du, dy = list.dy[k] + shift * dv;
+        const double dx = list.dx[k] + shift * (u[a] - u[b]), dy = list.dy[k] + shift * (v[a] - v[b]);
+        const double du = fu[a] - fu[b], dv = fv[a] - fv[b];
         const double F = volume[b] * ScaledKernel<K>{pair_smoothing_length(h[a], h[b])}.F(std::sqrt(dx * dx + dy * dy));
         mxx += F * dx * dx;
         mxy += F * dx * dy;

@@ -201,7 +201,7 @@ std::optional<std::string> Integrator::step() {
   if (report_.splits + report_.merges > 0 && params_.refinement.resampling == Resampling::projected)
     project_resampled_velocity();
   predict_velocity();
-  divergence_of(u_star_, v_star_);
+  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
   assemble_pressure(state_.body_force, gravity_y_);
   solve_pressure();
   if (!report_.ppe.converged) {
@@ -377,31 +377,48 @@ void Integrator::predict_velocity() {
   }
   state_.body_force = flow_control_.body_force(
       decomposition_.sum(bulk_velocity(particles_, u_star_, channel_area_, owned)), state_.time, dt_);
-  const bool body_force_in_walls = wall_pressure_->carries_body_force();
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < owned; ++a)
     if (particles_.kind[a] == Kind::fluid) {
       u_star_[a] += dt_ * state_.body_force;
       v_star_[a] += dt_ * gravity_y_;
-    } else if (body_force_in_walls) {
-      // Walls moving with the body force's share of u*: the source (differences of u* only)
-      // is that of u^n + dt (viscous term), the body force's balance being the wall pressure's.
-      u_star_[a] = dt_ * state_.body_force;
-      v_star_[a] = dt_ * gravity_y_;
     }
   decomposition_.update_ghosts({&u_star_, &v_star_});
 }
 
-void Integrator::divergence_of(const std::vector<double>& u, const std::vector<double>& v) {
+void Integrator::divergence_of(const std::vector<double>& u, const std::vector<double>& v, double body_force_x,
+                               double body_force_y) {
   ScopedStage timer(times_, Stage::ppe_assembly);
+  // A wall rule that carries the body force's balance in the wall pressure (dp/dn = rho f . n)
+  // must not have the source take it too, from the body force's share of u* (dt f) flowing
+  // into the walls: the source is that of u with each wall particle moving at dt (f . n) n
+  // (the source holds differences of u only; the tangential part of f drives the flow along
+  // the wall, which the pressure must not oppose), the particles moved by u itself (the fluid
+  // at rest under gravity otherwise rises at dt g: Hydrostatic.*).
+  const std::vector<double>*source_u = &u, *source_v = &v;
+  if (wall_pressure_->carries_body_force() && (body_force_x != 0 || body_force_y != 0)) {
+    source_u_.resize(u.size());
+    source_v_.resize(v.size());
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < u.size(); ++a) {
+      const bool fluid = particles_.kind[a] == Kind::fluid;
+      const double nx = particles_.normal_x[a], ny = particles_.normal_y[a];
+      const double normal_share = dt_ * (body_force_x * nx + body_force_y * ny);
+      source_u_[a] = fluid ? u[a] : normal_share * nx;
+      source_v_[a] = fluid ? v[a] : normal_share * ny;
+    }
+    source_u = &source_u_;
+    source_v = &source_v_;
+  }
   if (divergence_shift_ > 0)
     kernel_.visit(h_max_, [&](auto kernel) {
-      displaced_velocity_divergence(kernel, neighbours_, u, v, divergence_shift_ * dt_,
+      displaced_velocity_divergence(kernel, neighbours_, u, v, *source_u, *source_v, divergence_shift_ * dt_,
                                     particles_.volume, particles_.h,
                                     gradient_correction_->matrices() != nullptr, divergence_);
     });
   else
-    velocity_divergence(neighbours_, u, v, particles_.volume, divergence_, gradient_correction_->matrices());
+    velocity_divergence(neighbours_, *source_u, *source_v, particles_.volume, divergence_,
+                        gradient_correction_->matrices());
 }
 
 void Integrator::assemble_pressure(double body_force_x, double body_force_y) {
@@ -509,7 +526,7 @@ void Integrator::project_resampled_velocity() {
     return std::binary_search(resampled_ids_.begin(), resampled_ids_.end(), particles_.id[a]);
   };
   const std::size_t owned = decomposition_.owned();
-  divergence_of(particles_.u, particles_.v);
+  divergence_of(particles_.u, particles_.v, 0.0, 0.0);
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < owned; ++a) {
     bool near = resampled(a);

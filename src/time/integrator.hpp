@@ -133,7 +133,10 @@ private:
   void find_neighbours();   // cell list, pairs, grad W (Eq. 2), renormalisation, wall stencil
   void choose_time_step();  // Eq. 14: CFL, force and viscous limits at the smallest h
   void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
-  void divergence_of(const std::vector<double>& u, const std::vector<double>& v);  // Eq. 11
+  /// Eq. 11 of u, the walls' share of the body force (f_x, f_y) taken out when the wall
+  /// pressure carries it.
+  void divergence_of(const std::vector<double>& u, const std::vector<double>& v, double body_force_x,
+                     double body_force_y);
   // Eq. 7 with that divergence and the Laplacian of Eq. 13, the dummies' offsets for the body
   // force F_e = body_force
   void assemble_pressure(double body_force_x, double body_force_y);
@@ -205,6 +208,7 @@ private:
   // Work arrays of the step.
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
+  std::vector<double> source_u_, source_v_;  // the PPE source's velocity (divergence_of)
   std::vector<double> start_u_, start_v_;  // u^n of the step (scheme.position_update = 'mean_velocity')
   std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
   std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)

@@ -36,7 +36,7 @@ std::vector<double> displaced(const isph::test::PeriodicLattice& P, const std::v
                               const std::vector<double>& v, double shift, bool renormalise) {
   std::vector<double> div;
   Kernel(KernelType::quintic).visit(P.h, [&](auto k) {
-    displaced_velocity_divergence(k, P.list, u, v, shift, P.particles.volume, P.particles.h, renormalise, div);
+    displaced_velocity_divergence(k, P.list, u, v, u, v, shift, P.particles.volume, P.particles.h, renormalise, div);
   });
   return div;
 }
