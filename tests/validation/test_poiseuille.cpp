@@ -113,9 +113,8 @@ TEST(Poiseuille, ModernSchemeApproachesTheAnalyticProfile) {
 
 // scheme.viscous_correction = 'always' on a uniform channel: the corrected viscous sum
 // (sph/operators.hpp) must reach the profile, closer than the plain sum (printed: 0.0077 and
-// 0.0027 at H/10 and H/20 against the plain 0.0086 and 0.0051: next to the plates, where the
-// dummies carry the mirrored velocities, the plain sum's weights are not those of a full
-// lattice's support).
+// 0.0027 at H/10 and H/20 against the plain 0.0086 and 0.0051: shifting keeps the particles
+// off the lattice, where the plain sum is inconsistent, Operators.CorrectedViscousTerm...).
 TEST(Poiseuille, CorrectedViscousSumApproachesTheAnalyticProfile) {
   double v_fine = 0, unused = 0;
   const double coarse = profile_error(0.1, {"scheme.scheme=modern", "scheme.viscous_correction=always"}, &unused);
