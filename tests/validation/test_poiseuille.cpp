@@ -308,18 +308,22 @@ TEST(Poiseuille, PressureNoiseAtZoneFacesStaysNearItsLevelAway) {
 // on the daughters and no projection of the new particles, the step's own projection removes
 // the resampling divergence and the fluid's pressure jumps at every adaptation step; the
 // projected resampling must remove most of that jump. Same channel and zone as above; the
-// largest and the median spread of p over the steps of t = 3.5-4.
+// largest and the median spread of p over the steps of t = 3.5-4, and the pulse's large-scale
+// part: the mean p within one coarse support of the merge face less that of the split face,
+// largest at the adaptation steps and median between them.
 TEST(Poiseuille, ProjectedResamplingRemovesThePressurePulseOfAdaptation) {
   const std::vector<std::string> zone_keys = {"scheme.scheme=modern", "scheme.shifting=lind2012", "geometry.dr=0.1",
                                               "geometry.downstream_length=7.2", "refinement.levels=1",
                                               "refinement.level1_x_min=2.4", "refinement.level1_x_max=4.8",
                                               "refinement.level1_y_min=-0.5", "refinement.level1_y_max=0.5"};
-  double largest[2] = {0, 0}, median[2] = {0, 0};
+  double largest[2] = {0, 0}, median[2] = {0, 0}, face_step[2] = {0, 0}, face_between[2] = {0, 0};
+  double dt_range[2][2] = {{1e9, 0}, {1e9, 0}};  // smallest and largest step of each run over the window
   const char* names[2] = {"projected", "plain"};
+  const double split_face = 2.35, merge_face = 4.75, band = 3 * 1.3 * 0.1;  // as in the test above
   for (int k = 0; k < 2; ++k) {
     std::vector<std::string> keys = zone_keys;
     keys.push_back(std::string("refinement.resampling=") + names[k]);
-    std::vector<double> spreads;
+    std::vector<double> spreads, between;
     std::size_t adaptations = 0;
     const auto run = run_channel(keys, [&](const Simulation& sim) {
       if (sim.time() < 3.5) return;
@@ -330,17 +334,37 @@ TEST(Poiseuille, ProjectedResamplingRemovesThePressurePulseOfAdaptation) {
         if (s.kind[a] == Kind::fluid) sum += s.p[a], sum2 += s.p[a] * s.p[a], ++n;
       const double mean = sum / static_cast<double>(n);
       spreads.push_back(std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)));
-      adaptations += sim.last_step().splits + sim.last_step().merges > 0;
+      double face_sum[2] = {0, 0}, face_count[2] = {0, 0};
+      for (std::size_t a = 0; a < s.size(); ++a) {
+        if (s.kind[a] != Kind::fluid) continue;
+        for (int f = 0; f < 2; ++f)
+          if (std::fabs(s.x[a] - (f == 0 ? split_face : merge_face)) < band) face_sum[f] += s.p[a], face_count[f] += 1;
+      }
+      const double difference = std::fabs(face_sum[1] / face_count[1] - face_sum[0] / face_count[0]);
+      const bool adapted = sim.last_step().splits + sim.last_step().merges > 0;
+      adaptations += adapted;
+      if (adapted) face_step[k] = std::max(face_step[k], difference);
+      else between.push_back(difference);
+      if (sim.time() < 4.0 - 1e-9) {  // not the last step, cut to end at t = 4
+        dt_range[k][0] = std::min(dt_range[k][0], sim.last_step().dt);
+        dt_range[k][1] = std::max(dt_range[k][1], sim.last_step().dt);
+      }
     });
     ASSERT_TRUE(run);
     EXPECT_GT(adaptations, 3u);
     largest[k] = *std::max_element(spreads.begin(), spreads.end());
     std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
     median[k] = spreads[spreads.size() / 2];
+    std::nth_element(between.begin(), between.begin() + between.size() / 2, between.end());
+    face_between[k] = between[between.size() / 2];
   }
   std::printf("Poiseuille across a zone, rms of p - mean over t = 3.5-4 (rho U0^2): projected resampling "
               "largest %.4f, median %.4f; plain largest %.4f, median %.4f\n",
               largest[0], median[0], largest[1], median[1]);
+  std::printf("  mean p near the merge face less near the split face: projected largest at an adaptation step "
+              "%.4f, median between them %.4f; plain %.4f, %.4f (dt %.5f-%.5f and %.5f-%.5f H / U0)\n",
+              face_step[0], face_between[0], face_step[1], face_between[1], dt_range[0][0], dt_range[0][1],
+              dt_range[1][0], dt_range[1][1]);
   // Measured largest 0.168 against 0.282 (medians 0.012 both): the pulse is cut by 40 % here; on
   // the graded circle the body's largest Cd jump falls 8 fold (doc/refinement.md, also on what
   // is left).
