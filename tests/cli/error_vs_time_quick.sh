@@ -47,8 +47,11 @@ for _ in $(seq 3000); do
   kill -0 $call 2>/dev/null || break
   sleep 0.1
 done
-kill -KILL -- -$call 2>/dev/null
+# The whole session: mpirun puts each rank in a process group of its own, so killing the
+# call's group would leave the ranks running on (holding the folder's lock) for seconds.
+pkill -KILL -s $call 2>/dev/null
 wait $call 2>/dev/null
+for _ in $(seq 300); do pgrep -s $call >/dev/null || break; sleep 0.1; done
 if [ -f "$run/restart.h5" ] && [ ! -f "$run/status.txt" ]; then
   # The killed run is labelled (label.txt written before it started), so a table lists it.
   /usr/bin/python3 "$src/postproc/error_vs_time.py" "$killed/table" "$run" >/dev/null 2>&1 &&
@@ -60,7 +63,7 @@ if [ -f "$run/restart.h5" ] && [ ! -f "$run/status.txt" ]; then
   grep -q "continuing .* from its restart.h5" "$killed/log2" ||
     { echo "FAIL: a run killed after a restart was not continued"; cat "$killed/log2"; fail=1; }
   grep -q "^completed: reached t_end" "$run/status.txt" ||
-    { echo "FAIL: the continued run did not complete"; fail=1; }
+    { echo "FAIL: the continued run did not complete"; cat "$killed/log2" "$run.log"; fail=1; }
 else
   echo "FAIL: the call to be killed ended before it could be killed after a restart"; cat "$killed/log"; fail=1
 fi
