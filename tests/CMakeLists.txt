@@ -22,6 +22,7 @@ add_executable(isph_tests
   regression/test_restart.cpp
   validation/test_poiseuille.cpp
   validation/test_hydrostatic.cpp
+  validation/test_time_integration.cpp
 )
 target_link_libraries(isph_tests PRIVATE isph_core isph_post GTest::gtest)
 target_include_directories(isph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -30,7 +31,7 @@ include(GoogleTest)
 # One binary, three labels by test suite: `ctest -L unit` (operators, solver pieces, input),
 # `-L regression` (stored baselines, exact restarts), `-L validation` (analytic solutions).
 set(isph_regression_suites "Cylinder.*:Restart.*")
-set(isph_validation_suites "Poiseuille.*:PositionUpdate.*:Hydrostatic.*")
+set(isph_validation_suites "Poiseuille.*:PositionUpdate.*:Hydrostatic.*:TimeIntegration.*")
 gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${isph_regression_suites}:${isph_validation_suites}"
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS unit)
 gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${isph_regression_suites}"

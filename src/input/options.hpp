@@ -30,6 +30,9 @@ enum class GradientForm {
 enum class ShiftingLaw { none, xu2009, lind2012 };
 enum class PositionUpdate { new_velocity, mean_velocity };
 enum class DivergencePositions { start, midpoint, end };
+// One projection per step (Eqs. 5-9, explicit Euler) or the explicit midpoint rule: a half step
+// to t + dt/2, then the step from t with the viscous term, the PPE and the move at that midpoint.
+enum class TimeIntegration { euler, midpoint };
 enum class InitialVelocity { poiseuille, rest, interpolated };
 enum class Interpolation { mls, shepard };
 enum class PlateResolution { coarse, graded };  // the plates under a refinement zone
@@ -73,6 +76,7 @@ ISPH_OPTION_NAMES(PositionUpdate, {"new_velocity", PositionUpdate::new_velocity}
                   {"mean_velocity", PositionUpdate::mean_velocity})
 ISPH_OPTION_NAMES(DivergencePositions, {"start", DivergencePositions::start},
                   {"midpoint", DivergencePositions::midpoint}, {"end", DivergencePositions::end})
+ISPH_OPTION_NAMES(TimeIntegration, {"euler", TimeIntegration::euler}, {"midpoint", TimeIntegration::midpoint})
 ISPH_OPTION_NAMES(InitialVelocity, {"poiseuille", InitialVelocity::poiseuille},
                   {"rest", InitialVelocity::rest}, {"interpolated", InitialVelocity::interpolated})
 ISPH_OPTION_NAMES(Interpolation, {"mls", Interpolation::mls}, {"shepard", Interpolation::shepard})

@@ -295,6 +295,11 @@ const std::vector<KeySpec>& key_table() {
       enum_key("scheme", "divergence_positions", &P::scheme, &SchemeParams::divergence_positions, DivergencePositions::start,
                  "positions the PPE source div u* (Eq. 11) is taken on: r^n (the paper), "
                  "r^n + dt u* / 2 or r^n + dt u*, where the step's velocity takes the particles"),
+      enum_key("scheme", "time_integration", &P::scheme, &SchemeParams::time_integration, TimeIntegration::euler,
+                 "explicit Euler, one projection per step (Eqs. 5-9, the paper), or the explicit "
+                 "midpoint rule: a projected half step to t + dt/2, then the step from t with the "
+                 "viscous term, the PPE and the move r += dt u^{n+1/2} at that midpoint (two PPE "
+                 "solves a step; second order in dt)"),
       real_key("time", "t_end", &P::time, &TimeParams::t_end, 520.0, 0, inf, true, "time",
                "end time (the paper runs to 520)"),
       real_key("time", "cfl", &P::time, &TimeParams::cfl, 0.2, 0, 1, true, "",
@@ -482,6 +487,10 @@ void check_consistency(const Parameters& p) {
                     "(at least D/2 + " + format_real(support) + " dr)");
   }
   check_refinement(p);
+  if (p.scheme.time_integration == TimeIntegration::midpoint &&
+      p.scheme.position_update == PositionUpdate::mean_velocity)
+    broken("scheme.position_update", "'mean_velocity' is the Euler step's move; "
+                                     "time_integration = 'midpoint' moves the particles with u^{n+1/2}");
   if (p.sampling.interval > 0 && p.sampling.x_max <= p.sampling.x_min)
     broken("sampling.x_max", "must exceed sampling.x_min");
   for (const auto& [key, file] : {std::pair{"restart.file", p.restart.file},

@@ -48,6 +48,7 @@ struct SchemeParams {
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
   PositionUpdate position_update;
   DivergencePositions divergence_positions;
+  TimeIntegration time_integration;
 };
 
 // Where a key's value came from, for messages about rules between keys.

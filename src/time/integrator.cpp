@@ -40,6 +40,9 @@ double divergence_shift(DivergencePositions positions) {
 
 // The channel is built whole on every rank, so h_min_ and h_max_ are global; the ghost halo is
 // one largest support wide, the cells one smallest support (larger particles look further out).
+// The midpoint rule finds neighbours again after its half step, in which two particles close in
+// by at most C_cfl h_min (Eq. 14 at the step's speed): its halo is wider by twice that, for
+// speeds that grow during the step.
 Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartState* restart,
                        std::optional<InitialField>* initial_field)
     : params_(params),
@@ -50,7 +53,10 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
       particles_(channel_.particles),
       h_min_(smallest(channel_.particles.h)),
       h_max_(largest(channel_.particles.h)),
-      decomposition_(comm, channel_.box, kernel_.support_over_h() * h_max_, channel_.particles),
+      decomposition_(comm, channel_.box,
+                     kernel_.support_over_h() * h_max_ +
+                         (params.scheme.time_integration == TimeIntegration::midpoint ? 2 * params.time.cfl * h_min_ : 0.0),
+                     channel_.particles),
       cells_(channel_.box, kernel_.support_over_h() * h_min_),
       viscous_(make_viscous_term(params.scheme.viscous, params.kinematic_viscosity(),
                                  params.scheme.eta2_factor,
@@ -200,20 +206,14 @@ std::optional<std::string> Integrator::step() {
   choose_time_step();
   if (report_.splits + report_.merges > 0 && params_.refinement.resampling == Resampling::projected)
     project_resampled_velocity();
-  predict_velocity();
-  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
-  assemble_pressure(state_.body_force, gravity_y_);
-  solve_pressure();
-  if (!report_.ppe.converged) {
+  const bool solved = params_.scheme.time_integration == TimeIntegration::midpoint ? advance_midpoint()
+                                                                                   : advance_euler();
+  if (!solved) {
     std::ostringstream msg;
     msg << "pressure solve did not converge (" << report_.ppe.iterations
         << " iterations, relative residual " << report_.ppe.relative_residual << ")";
     return undo(msg.str());
   }
-  measure_forces();
-  correct_velocity();
-  measure_quality();
-  move_particles();
   shift_particles();
   state_.time += dt_;
   ++state_.step;
@@ -233,6 +233,56 @@ std::optional<std::string> Integrator::step() {
     return undo(*problem);
   }
   return std::nullopt;
+}
+
+bool Integrator::advance_euler() {
+  predict_velocity(particles_.u, particles_.v);
+  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
+  assemble_pressure(state_.body_force, gravity_y_);
+  solve_pressure();
+  if (!report_.ppe.converged) return false;
+  measure_forces();
+  correct_velocity();
+  measure_quality();
+  move_particles();
+  return true;
+}
+
+bool Integrator::advance_midpoint() {
+  const std::size_t owned = decomposition_.owned();
+  const double dt = dt_;
+  start_x_.assign(particles_.x.begin(), particles_.x.begin() + owned);
+  start_y_.assign(particles_.y.begin(), particles_.y.begin() + owned);
+  start_u_.assign(particles_.u.begin(), particles_.u.begin() + owned);
+  start_v_.assign(particles_.v.begin(), particles_.v.begin() + owned);
+  // The half step: Eqs. 5-9 with dt/2 (the source where scheme.divergence_positions puts it).
+  dt_ = 0.5 * dt;
+  predict_velocity(start_u_, start_v_);
+  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
+  assemble_pressure(state_.body_force, gravity_y_);
+  solve_pressure();
+  if (!report_.ppe.converged) return false;
+  correct_velocity();
+  move_particles();
+  // The midpoint state on the ghosts too; the halo is wide enough for the half step's motion
+  // (constructor), so the neighbours there are those one rank finds.
+  decomposition_.update_ghosts({&particles_.x, &particles_.y, &particles_.u, &particles_.v});
+  find_neighbours();
+  // The step from t^n with the midpoint's viscous term, Laplacian and gradient; its source on
+  // the end positions r^{n+1} = r^{n+1/2} + (dt/2) u^{n+1/2}, known before the solve.
+  dt_ = dt;
+  half_u_ = particles_.u;
+  half_v_ = particles_.v;
+  predict_velocity(start_u_, start_v_);
+  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_, &half_u_, &half_v_, 0.5 * dt);
+  assemble_pressure(state_.body_force, gravity_y_);
+  solve_pressure();
+  if (!report_.ppe.converged) return false;
+  measure_forces();
+  correct_velocity();
+  measure_quality();
+  move_from_step_start();
+  return true;
 }
 
 void Integrator::exchange_halo() {
@@ -357,7 +407,7 @@ void Integrator::choose_time_step() {
   dt_ = dt;
 }
 
-void Integrator::predict_velocity() {
+void Integrator::predict_velocity(const std::vector<double>& u_base, const std::vector<double>& v_base) {
   ScopedStage timer(times_, Stage::operators);
   const std::size_t owned = decomposition_.owned();
   if (wall_velocity_->computes()) {
@@ -372,8 +422,8 @@ void Integrator::predict_velocity() {
 #pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < owned; ++a) {
     const bool fluid = particles_.kind[a] == Kind::fluid;
-    u_star_[a] = fluid ? particles_.u[a] + dt_ * visc_x_[a] : 0.0;
-    v_star_[a] = fluid ? particles_.v[a] + dt_ * visc_y_[a] : 0.0;
+    u_star_[a] = fluid ? u_base[a] + dt_ * visc_x_[a] : 0.0;
+    v_star_[a] = fluid ? v_base[a] + dt_ * visc_y_[a] : 0.0;
   }
   state_.body_force = flow_control_.body_force(
       decomposition_.sum(bulk_velocity(particles_, u_star_, channel_area_, owned)), state_.time, dt_);
@@ -387,7 +437,8 @@ void Integrator::predict_velocity() {
 }
 
 void Integrator::divergence_of(const std::vector<double>& u, const std::vector<double>& v, double body_force_x,
-                               double body_force_y) {
+                               double body_force_y, const std::vector<double>* move_u,
+                               const std::vector<double>* move_v, double displacement_time) {
   ScopedStage timer(times_, Stage::ppe_assembly);
   // A wall rule that carries the body force's balance in the wall pressure (dp/dn = rho f . n)
   // must not have the source take it too, from the body force's share of u* (dt f) flowing
@@ -410,9 +461,15 @@ void Integrator::divergence_of(const std::vector<double>& u, const std::vector<d
     source_u = &source_u_;
     source_v = &source_v_;
   }
-  if (divergence_shift_ > 0)
+  // Without a displacement given: the positions scheme.divergence_positions names, moved by u.
+  if (!move_u) {
+    move_u = &u;
+    move_v = &v;
+    displacement_time = divergence_shift_ * dt_;
+  }
+  if (displacement_time > 0)
     kernel_.visit(h_max_, [&](auto kernel) {
-      displaced_velocity_divergence(kernel, neighbours_, u, v, *source_u, *source_v, divergence_shift_ * dt_,
+      displaced_velocity_divergence(kernel, neighbours_, *move_u, *move_v, *source_u, *source_v, displacement_time,
                                     particles_.volume, particles_.h,
                                     gradient_correction_->matrices() != nullptr, divergence_);
     });
@@ -635,6 +692,16 @@ void Integrator::move_particles() {
     const double v = (1 - w) * particles_.v[a] + w * start_v[a];
     particles_.x[a] = channel_.box.wrap_x(particles_.x[a] + dt_ * u);
     particles_.y[a] += dt_ * v;
+  }
+}
+
+void Integrator::move_from_step_start() {
+  const std::size_t owned = decomposition_.owned();
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    particles_.x[a] = channel_.box.wrap_x(start_x_[a] + dt_ * half_u_[a]);
+    particles_.y[a] = start_y_[a] + dt_ * half_v_[a];
   }
 }
 

@@ -1,6 +1,7 @@
 // The ISPH time step of Lee et al. (2007), section 2.1: a projection method (Chorin 1968;
-// Cummins & Rudman 1999) with explicit Euler in time. One step is the sequence of stages in
-// Integrator::step(), each a member function that implements one equation. The integrator owns
+// Cummins & Rudman 1999) with explicit Euler in time, or with the explicit midpoint rule
+// (scheme.time_integration). One step is the sequence of stages in Integrator::step(), each a
+// member function that implements one equation. The integrator owns
 // the particles, the neighbour search, the scheme's strategies (chosen once from the typed
 // options) and the work arrays of the step; the run around it (end conditions, output) is
 // time/simulation.hpp.
@@ -132,11 +133,23 @@ private:
   void exchange_halo();     // adaptation and migration (with a new PPE numbering), sort, ghosts
   void find_neighbours();   // cell list, pairs, grad W (Eq. 2), renormalisation, wall stencil
   void choose_time_step();  // Eq. 14: CFL, force and viscous limits at the smallest h
-  void predict_velocity();  // Eq. 5 with F_e from the constant flow rate (section 3.1)
+  // The projection of the step (scheme.time_integration); false if a pressure solve failed.
+  // Euler: Eqs. 5-9 once with dt. Midpoint: Eqs. 5-9 with dt/2 to (r, u)^{n+1/2}; the neighbours
+  // there; Eq. 5 from u^n with the viscous term of u^{n+1/2}, the PPE on r^{n+1/2} with its source
+  // on r^{n+1} = r^n + dt u^{n+1/2} (sph/displaced_divergence.hpp), Eq. 8; the move to r^{n+1}.
+  // Each stage's velocity is projected. On the channel's start-up the rule's time error is a
+  // fiftieth of Euler's at the same dt (TimeIntegration.MidpointRuleHasASmallerTimeError).
+  bool advance_euler();
+  bool advance_midpoint();
+  // Eq. 5 from u_base (u^n) with the viscous term of the particles' u, F_e from the constant
+  // flow rate (section 3.1)
+  void predict_velocity(const std::vector<double>& u_base, const std::vector<double>& v_base);
   /// Eq. 11 of u, the walls' share of the body force (f_x, f_y) taken out when the wall
-  /// pressure carries it.
+  /// pressure carries it; with displacement_time > 0 on the positions moved by that time at
+  /// the velocity (move_u, move_v).
   void divergence_of(const std::vector<double>& u, const std::vector<double>& v, double body_force_x,
-                     double body_force_y);
+                     double body_force_y, const std::vector<double>* move_u = nullptr,
+                     const std::vector<double>* move_v = nullptr, double displacement_time = 0);
   // Eq. 7 with that divergence and the Laplacian of Eq. 13, the dummies' offsets for the body
   // force F_e = body_force
   void assemble_pressure(double body_force_x, double body_force_y);
@@ -153,6 +166,7 @@ private:
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
   void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
   void move_particles();    // Eq. 9 (or its trapezoidal form), periodic wrap in x
+  void move_from_step_start();  // midpoint rule: r^{n+1} = r^n + dt u^{n+1/2}, periodic wrap
   void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
   // Part of exchange_halo: splits and merges (refinement/split_merge.hpp) where particles have
   // crossed into a zone of another level, at the steps that renumber the PPE rows anyway.
@@ -209,7 +223,10 @@ private:
   double dt_ = 0;
   std::vector<double> u_star_, v_star_, visc_x_, visc_y_, divergence_, grad_x_, grad_y_;
   std::vector<double> source_u_, source_v_;  // the PPE source's velocity (divergence_of)
-  std::vector<double> start_u_, start_v_;  // u^n of the step (scheme.position_update = 'mean_velocity')
+  // u^n of the step (scheme.position_update = 'mean_velocity'; the midpoint rule)
+  std::vector<double> start_u_, start_v_;
+  // The midpoint rule's r^n (owned) and u^{n+1/2} (owned and ghosts)
+  std::vector<double> start_x_, start_y_, half_u_, half_v_;
   std::vector<double> unknown_pressure_, dummy_offset_, corrected_divergence_;
   std::vector<double> viscous_u_, viscous_v_;  // velocities the viscous term sees (wall rule)
   ParticleStore before_step_;  // the state a blow-up rolls back to (kept to reuse its storage)

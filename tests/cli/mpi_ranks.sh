@@ -4,7 +4,8 @@
 # continues on 1; a blow-up on 2 ranks is reported like one on 1 rank. The same agreement holds
 # for the modern scheme with the extrapolated wall conditions (wall particles as PPE unknowns,
 # their stencils and mirrored velocities across the slab cuts) and for dummies interpolated
-# between edge particles of two ranks, and for a graded run (splits and merges on each rank).
+# between edge particles of two ranks, for a graded run (splits and merges on each rank) and for
+# the midpoint rule on it.
 # Usage: mpi_ranks.sh ISPH INPUT
 set -u
 isph=$1
@@ -100,6 +101,13 @@ for key in fluid_level0 fluid_level1; do
   [ -n "$a" ] && [ "$a" = "$b" ] || { echo "FAIL: graded resolution, 2 ranks: '$b', 1 rank: '$a'"; fail=1; }
 done
 echo "graded resolution: $(grep -h '^fluid_level' "$work/g1/summary.txt" | tr '\n' ' ')"
+# The midpoint rule (scheme.time_integration): neighbours found again after the half step, on
+# a halo wide enough for its motion, in the graded run: as on 1 rank.
+for ranks in 1 2; do
+  run "$ranks" "$work/t$ranks" "${graded[@]}" scheme.time_integration=midpoint ||
+    { echo "FAIL: midpoint rule, $ranks rank(s) exited with $?"; cat "$work/t$ranks.log"; fail=1; }
+done
+[ $fail -eq 0 ] && compare "$work/t1" "$work/t2" "midpoint rule, graded resolution, 2 ranks"
 # Slabs re-cut by cost (parallel/domain_decomposition.hpp) at every AMG rebuild step
 # (run.rebalance_threshold = 1: at any imbalance), walls moving rank with the cuts: the graded
 # run and the foot-point run (whose cuts must keep a dummy's two edge particles on one rank)
