@@ -66,3 +66,9 @@ TEST(Restart, ContinuedGradedRunMatchesUninterruptedRun) {
       {"scheme.shifting=lind2012", "refinement.levels=1", "refinement.level1_x_min=-1.5",
        "refinement.level1_x_max=2", "refinement.level1_y_min=-1.5", "refinement.level1_y_max=1.5"});
 }
+
+// The midpoint rule (two pressure solves a step, the AMG hierarchy counted by solves): the
+// continuation replays to the restart and matches bit for bit.
+TEST(Restart, ContinuedMidpointRunMatchesUninterruptedRun) {
+  check_continued_run_matches_uninterrupted_run({"scheme.scheme=modern", "scheme.time_integration=midpoint"});
+}
