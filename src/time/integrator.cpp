@@ -235,12 +235,18 @@ std::optional<std::string> Integrator::step() {
   return std::nullopt;
 }
 
-bool Integrator::advance_euler() {
-  predict_velocity(particles_.u, particles_.v);
-  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
+bool Integrator::predict_and_solve_pressure(const std::vector<double>& u_base, const std::vector<double>& v_base,
+                                            const std::vector<double>* move_u, const std::vector<double>* move_v,
+                                            double displacement_time) {
+  predict_velocity(u_base, v_base);
+  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_, move_u, move_v, displacement_time);
   assemble_pressure(state_.body_force, gravity_y_);
   solve_pressure();
-  if (!report_.ppe.converged) return false;
+  return report_.ppe.converged;
+}
+
+bool Integrator::advance_euler() {
+  if (!predict_and_solve_pressure(particles_.u, particles_.v)) return false;
   measure_forces();
   correct_velocity();
   measure_quality();
@@ -257,11 +263,7 @@ bool Integrator::advance_midpoint() {
   start_v_.assign(particles_.v.begin(), particles_.v.begin() + owned);
   // The half step: Eqs. 5-9 with dt/2 (the source where scheme.divergence_positions puts it).
   dt_ = 0.5 * dt;
-  predict_velocity(start_u_, start_v_);
-  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_);
-  assemble_pressure(state_.body_force, gravity_y_);
-  solve_pressure();
-  if (!report_.ppe.converged) return false;
+  if (!predict_and_solve_pressure(start_u_, start_v_)) return false;
   correct_velocity();
   move_particles();
   // The midpoint state on the ghosts too; the halo is wide enough for the half step's motion
@@ -273,11 +275,7 @@ bool Integrator::advance_midpoint() {
   dt_ = dt;
   half_u_ = particles_.u;
   half_v_ = particles_.v;
-  predict_velocity(start_u_, start_v_);
-  divergence_of(u_star_, v_star_, state_.body_force, gravity_y_, &half_u_, &half_v_, 0.5 * dt);
-  assemble_pressure(state_.body_force, gravity_y_);
-  solve_pressure();
-  if (!report_.ppe.converged) return false;
+  if (!predict_and_solve_pressure(start_u_, start_v_, &half_u_, &half_v_, 0.5 * dt)) return false;
   measure_forces();
   correct_velocity();
   measure_quality();

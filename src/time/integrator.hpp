@@ -144,6 +144,11 @@ private:
   // Eq. 5 from u_base (u^n) with the viscous term of the particles' u, F_e from the constant
   // flow rate (section 3.1)
   void predict_velocity(const std::vector<double>& u_base, const std::vector<double>& v_base);
+  // predict_velocity, then the PPE for u* (divergence_of, assemble_pressure, solve_pressure);
+  // false if the solve did not converge
+  bool predict_and_solve_pressure(const std::vector<double>& u_base, const std::vector<double>& v_base,
+                                  const std::vector<double>* move_u = nullptr,
+                                  const std::vector<double>* move_v = nullptr, double displacement_time = 0);
   /// Eq. 11 of u, the walls' share of the body force (f_x, f_y) taken out when the wall
   /// pressure carries it; with displacement_time > 0 on the positions moved by that time at
   /// the velocity (move_u, move_v).

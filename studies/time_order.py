@@ -1,0 +1,76 @@
+#!/usr/bin/python3
+"""The table of studies/time_order: per time integration, the largest change of the smoothed
+velocity at t_end from each dt to the next smaller one, and the observed order log2 of the
+ratio of two successive changes. The velocity is smoothed at fixed probes 0.25 D apart with a
+Gaussian of width 0.2 D over the fluid particles (weights h^2, the particle area up to a
+constant), so that it measures the flow and not the particles' own positions.
+usage: time_order.py OUT RUN_DIR...   (run folders named SCHEME_dtDT) writes OUT/time_order.md"""
+import glob
+import math
+import os
+import re
+import sys
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "postproc"))
+from run_files import write_atomically  # noqa: E402
+
+FLUID = 0  # Kind::fluid in the snapshot's 'kind'
+WIDTH = 0.2
+
+
+def smoothed_field(run_dir):
+    """(time, probes' (u, v)) of the run's last snapshot."""
+    last = sorted(glob.glob(os.path.join(run_dir, "snap_*.h5")))[-1]
+    with h5py.File(last, "r") as f:
+        kind = f["kind"][()]
+        fluid = kind == FLUID
+        pos = f["position"][()][fluid]
+        vel = f["velocity"][()][fluid]
+        h = f["h"][()][fluid]
+        t = float(np.ravel(f["time"][()])[0])
+        params = f.attrs["parameters"].decode()
+    length = sum(float(re.search(rf"{k}\s*=\s*([-0-9.eE+]+)", params).group(1))
+                 for k in ("upstream_length", "downstream_length"))
+    height = float(re.search(r"channel_height\s*=\s*([-0-9.eE+]+)", params).group(1))
+    upstream = float(re.search(r"upstream_length\s*=\s*([-0-9.eE+]+)", params).group(1))
+    xs = np.arange(-upstream, length - upstream - 1e-9, 0.25)
+    ys = np.arange(-height / 2 + 0.25, height / 2 - 0.25 + 1e-9, 0.25)
+    field = []
+    for x0 in xs:
+        dx = pos[:, 0] - x0
+        dx -= length * np.round(dx / length)
+        for y0 in ys:
+            w = h * h * np.exp(-(dx * dx + (pos[:, 1] - y0) ** 2) / WIDTH ** 2)
+            field.append((np.sum(w * vel[:, 0]) / np.sum(w), np.sum(w * vel[:, 1]) / np.sum(w)))
+    return t, np.array(field)
+
+
+def main():
+    out, dirs = sys.argv[1], sys.argv[2:]
+    runs = {}
+    for d in dirs:
+        m = re.match(r"(.+)_dt([0-9.eE+-]+)$", os.path.basename(d.rstrip("/")))
+        runs.setdefault(m.group(1), []).append((float(m.group(2)), d))
+    lines = ["| time integration | dt | change to dt/2 (max over probes, U0) | observed order |",
+             "|---|---|---|---|"]
+    for scheme, items in runs.items():
+        items.sort(reverse=True)
+        fields = [smoothed_field(d) for _, d in items]
+        times = {round(t, 9) for t, _ in fields}
+        if len(times) != 1:
+            sys.exit(f"time_order.py: {scheme}: the runs end at different times {sorted(times)}")
+        changes = [float(np.max(np.hypot(*(fields[k][1] - fields[k + 1][1]).T)))
+                   for k in range(len(fields) - 1)]
+        for k, (dt, _) in enumerate(items[:-1]):
+            order = (f"{math.log2(changes[k] / changes[k + 1]):.2f}" if k + 1 < len(changes) else "")
+            lines.append(f"| {scheme} | {dt:g} | {changes[k]:.3e} | {order} |")
+    text = "\n".join(lines) + "\n"
+    write_atomically(os.path.join(out, "time_order.md"), text)
+    print(text, end="")
+
+
+if __name__ == "__main__":
+    main()
