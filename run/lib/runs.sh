@@ -37,6 +37,10 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
       # (scheme.time_integration = 'midpoint')
       local base_keys; base_keys=$(scheme_keys "${1%_midpoint}") || return 2
       echo "$base_keys scheme.time_integration=midpoint" ;;
+    *_halfwall)  # SCHEME_halfwall: the walls' first layer half a spacing behind the surfaces,
+      # the fluid lattice on the cell centres (geometry.wall_layout = 'half_spacing')
+      local base_keys; base_keys=$(scheme_keys "${1%_halfwall}") || return 2
+      echo "$base_keys geometry.wall_layout=half_spacing" ;;
     *_visccorr)  # SCHEME_visccorr: the viscous sum corrected for linear and quadratic fields on
       # uniform particle sets too (scheme.viscous_correction = 'always')
       local base_keys; base_keys=$(scheme_keys "${1%_visccorr}") || return 2
@@ -44,7 +48,7 @@ scheme_keys() {  # the namelist keys each scheme label stands for (on top of the
     shipped) echo "" ;;                         # the case files: difference gradient, Xu shifting, start noise
     lind2012) echo "scheme.shifting=lind2012" ;; # Fickian shifting in place of Xu's
     modern) echo "scheme.scheme=modern" ;;      # the preset (doc/design.md, "The modern scheme")
-    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy, _footdummy, _mirrorvel, _zerovel, _visccorr or _midpoint, and / or _cflC)" >&2; return 2 ;;
+    *) echo "unknown scheme '$1' (shipped, modern, lind2012, any of them + _trapezoidal, _startdiv, _middiv, _enddiv, _nearestdummy, _footdummy, _mirrorvel, _zerovel, _visccorr, _halfwall or _midpoint, and / or _cflC)" >&2; return 2 ;;
   esac
 }
 

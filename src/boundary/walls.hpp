@@ -30,7 +30,7 @@ struct WallStencil {
   std::vector<std::int32_t> fluid;
   std::vector<double> weight, dx, dy;
   std::vector<double> weight_sum;    // sum_f W_wf of each row
-  std::vector<double> depth;         // d_w >= 0 (edge particles: 0, on the surface) [length]
+  std::vector<double> depth;         // d_w >= 0 (edge particles on the surface: 0) [length]
   std::vector<double> fluid_distance;  // sum_f W_wf d_f / sum_f W_wf [length]
   std::vector<std::int32_t> row_of;  // particle index -> stencil row (-1: fluid or a ghost)
   std::size_t rows() const { return wall.size(); }
@@ -69,7 +69,10 @@ void build_wall_stencil(const NeighbourList& list, const ParticleStore& s, Kerne
     st.wall.push_back(static_cast<std::int32_t>(a));
     st.offset.push_back(static_cast<std::int64_t>(st.fluid.size()));
     st.weight_sum.push_back(sum);
-    st.depth.push_back(s.kind[a] == Kind::edge ? 0.0 : std::max(-distance(s.wall[a], s.x[a], s.y[a]), 0.0));
+    // An edge particle on the surface counts as on it (its distance is round-off); with
+    // geometry.wall_layout = 'half_spacing' it lies half a spacing behind.
+    const double depth = std::max(-distance(s.wall[a], s.x[a], s.y[a]), 0.0);
+    st.depth.push_back(depth > 1e-9 * s.h[a] ? depth : 0.0);
     st.fluid_distance.push_back(sum > 0 ? distance_sum / sum : 0.0);
   }
 }

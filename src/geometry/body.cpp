@@ -16,11 +16,11 @@ public:
     const double theta = std::atan2(y, x);
     return {radius_ * std::cos(theta), radius_ * std::sin(theta), std::cos(theta), std::sin(theta)};
   }
-  std::vector<WallPoint> edge_points(double dr) const override { return ring(radius_, dr); }
-  std::vector<WallPoint> dummy_points(double dr, int layers) const override {
+  std::vector<WallPoint> edge_points(double dr, double inset) const override { return ring(radius_ - inset * dr, dr); }
+  std::vector<WallPoint> dummy_points(double dr, int layers, double inset) const override {
     std::vector<WallPoint> points;
     for (int j = 1; j <= layers; ++j) {
-      const double r = radius_ - j * dr;
+      const double r = radius_ - (inset + j) * dr;
       if (r < 0.5 * dr) {  // the layer has shrunk to the centre
         if (r > -0.5 * dr) points.push_back({0, 0, 1, 0});
         break;
@@ -68,15 +68,16 @@ public:
     if (qy > qx) return {x, sy * half_, 0, sy};
     return {sx * half_, sy * half_, sx / M_SQRT2, sy / M_SQRT2};  // on the diagonal: the corner
   }
-  std::vector<WallPoint> edge_points(double dr) const override {
-    const double spacing = (2 * half_) / std::max(1L, std::lround(2 * half_ / dr));
-    return perimeter(half_, spacing);
+  // The spacing divides the side, so an inset of half a spacing puts the edge layer on the
+  // centres of the cells along the faces.
+  std::vector<WallPoint> edge_points(double dr, double inset) const override {
+    return perimeter(half_ - inset * spacing_of(dr), spacing_of(dr));
   }
-  std::vector<WallPoint> dummy_points(double dr, int layers) const override {
-    const double spacing = (2 * half_) / std::max(1L, std::lround(2 * half_ / dr));
+  std::vector<WallPoint> dummy_points(double dr, int layers, double inset) const override {
+    const double spacing = spacing_of(dr);
     std::vector<WallPoint> points;
     for (int j = 1; j <= layers; ++j) {
-      const double s = half_ - j * spacing;
+      const double s = half_ - (inset + j) * spacing;
       if (s < 0.25 * spacing) {
         if (s > -0.25 * spacing) points.push_back({0, 0, 1, 0});
         break;
@@ -90,6 +91,7 @@ public:
   double rear_x() const override { return half_; }
 
 private:
+  double spacing_of(double dr) const { return (2 * half_) / std::max(1L, std::lround(2 * half_ / dr)); }
   // Points on the square of half-side s, corners included, anticlockwise from (-s, -s).
   static std::vector<WallPoint> perimeter(double s, double spacing) {
     const int m = std::max(1, static_cast<int>(std::lround(2 * s / spacing)));

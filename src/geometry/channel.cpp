@@ -63,12 +63,20 @@ Channel build_channel(const Parameters& prm) {
   // (refinement/split_merge.hpp), once per level, so its zone faces are those the run keeps:
   // each finer level fills the cells of the coarser lattice nodes inside its rectangle. Then
   // the fluid closer to the body than the clearance of its own spacing is dropped.
+  // On the surface layout the lattice nodes are the multiples of dr from x = -upstream_length
+  // and from the bottom plate, the first row one spacing off each plate; half a spacing behind,
+  // they are the centres of those cells, the first row half a spacing off. A lattice point is
+  // fluid if it lies at least fluid_clearance spacings from the body's first wall layer.
+  const double inset = wall_inset_over_spacing(g);
+  auto clear_of_body = [&](double x, double y, double spacing) {
+    return !ch.body || ch.body->signed_distance(x, y) >= (g.fluid_clearance - inset) * spacing - 1e-12;
+  };
   const long nx = std::lround(prm.domain_length() / dr);
   const long ny = std::lround(g.channel_height / dr);
-  for (long j = 1; j < ny; ++j) {
+  for (long j = inset > 0 ? 0 : 1; j < ny; ++j) {
     for (long i = 0; i < nx; ++i) {
-      const double x = -g.upstream_length + i * dr, y = -half_h + j * dr;
-      if (ch.body && zones.uniform() && ch.body->signed_distance(x, y) < g.fluid_clearance * dr - 1e-12) continue;
+      const double x = -g.upstream_length + (i + inset) * dr, y = -half_h + (j + inset) * dr;
+      if (zones.uniform() && !clear_of_body(x, y, dr)) continue;
       s.push_back(x, y, Kind::fluid, Wall::none, -1, 0, 0);
     }
   }
@@ -78,7 +86,7 @@ Channel build_channel(const Parameters& prm) {
       split_particles(s, zones, prm.physics.density, static_cast<std::int64_t>(s.size()));
     std::vector<char> keep(s.size(), 1);
     for (std::size_t a = 0; a < s.size() && ch.body; ++a)
-      keep[a] = ch.body->signed_distance(s.x[a], s.y[a]) >= g.fluid_clearance * zones.spacing(s.level[a]) - 1e-12;
+      keep[a] = clear_of_body(s.x[a], s.y[a], zones.spacing(s.level[a]));
     s.compact(keep);
     for (std::size_t a = 0; a < s.size(); ++a) s.id[a] = static_cast<std::int64_t>(a);
   }
@@ -91,62 +99,96 @@ Channel build_channel(const Parameters& prm) {
       const double radius = g.position_noise * spacing * std::sqrt(unit(rng)), angle = 2 * M_PI * unit(rng);
       const double x = ch.box.wrap_x(s.x[a] + radius * std::cos(angle));
       const double y = s.y[a] + radius * std::sin(angle);
-      if (std::fabs(y) > half_h - 0.5 * spacing) continue;  // keep the first row off the plates
-      if (ch.body && ch.body->signed_distance(x, y) < 0.5 * g.fluid_clearance * spacing) continue;
+      // Keep the first row at least half a spacing off the plates' first wall layer, and half
+      // the clearance off the body's.
+      if (std::fabs(y) > half_h + (inset - 0.5) * spacing) continue;
+      if (ch.body && ch.body->signed_distance(x, y) < (0.5 * g.fluid_clearance - inset) * spacing) continue;
       s.x[a] = x;
       s.y[a] = y;
     }
   }
-  // Plates: edge particles on y = -H/2 and +H/2 at the spacing of the finest zone that reaches
-  // the plate there, dummies below / above on the same vertical. Under a zone of level l the
-  // dummy column holds wall_layers rows dr_l apart, and below them the rows of each coarser
-  // level that reach deeper (depths k dr_m > wall_layers dr_(m+1)), so every column is
-  // wall_layers dr deep and a kernel of any level finds a complete wall. The coarser lattices
-  // are subsets of the finer ones, so every dummy lies on an edge particle's normal.
+  // Plates: under each stretch of the plate at level l (the finest zone that reaches the plate
+  // there, refinement.plates) a column of cells of spacing dr_l: the edge particle in the first
+  // row (on the plate, or half a spacing behind it), dummies below; below those the rows of
+  // each coarser level, so that every column reaches the depth of level 0's and a kernel of any
+  // level finds a complete wall. Every dummy is owned by the edge particle nearest to the foot
+  // of its normal.
+  //  - on_surface: level m's rows at depths k dr_m, k <= wall_layers; a coarser level's rows
+  //    start below the finer ones' (k dr_m > wall_layers dr_(m+1)). Columns sit at the level's
+  //    lattice nodes, subsets of the finer ones, so every dummy lies on its edge's normal.
+  //  - half_spacing: rows at (k + 1/2) dr_m, cells [k dr_m, (k + 1) dr_m) that tile the wall; a
+  //    level with coarser rows below keeps an even count of rows (wall_layers + 1 rounded up),
+  //    so the coarser cells start at its bottom. Columns sit at the level's cell centres, so a
+  //    coarser dummy's foot lies midway between two finer edge particles ('foot_point': its
+  //    pressure interpolated between them).
   const int finest = zones.levels();
-  const double finest_spacing = zones.spacing(finest);
-  const long nx_finest = std::lround(prm.domain_length() / finest_spacing);
+  const bool cells = g.wall_layout == WallLayout::half_spacing;
+  auto last_row = [&](int level) { return cells && level > 0 ? (g.wall_layers | 1) : g.wall_layers; };
+  auto first_row_below_finer = [&](int level) {
+    return cells ? (last_row(level + 1) + 1) / 2 : g.wall_layers / 2 + 1;
+  };
   const double target_x = ch.box.wrap_x(0.5 * prm.domain_length());
   double best = std::numeric_limits<double>::max();
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? -1.0 : 1.0;
     const Wall wall = side == 0 ? Wall::bottom_plate : Wall::top_plate;
-    for (long i = 0; i < nx_finest; ++i) {
-      const double x = -g.upstream_length + i * finest_spacing;
-      const int plate_level = zones.plate_level(x, side == 1);
-      auto on_lattice = [&](int level) { return i % (1L << (finest - level)) == 0; };
-      if (!on_lattice(plate_level)) continue;
-      const std::int64_t edge = static_cast<std::int64_t>(s.size());
-      s.push_back(x, sign * half_h, Kind::edge, wall, -1, 0, -sign);
-      s.level.back() = static_cast<std::int8_t>(plate_level);
-      if (side == 0 && std::fabs(x - target_x) < best) {
-        best = std::fabs(x - target_x);
-        ch.pressure_reference_id = edge;
-      }
-      for (int level = plate_level; level >= 0; --level) {
-        if (!on_lattice(level)) break;
-        const double spacing = zones.spacing(level);
-        const double finer_depth = level == plate_level ? 0.0 : g.wall_layers * zones.spacing(level + 1);
-        for (int k = 1; k <= g.wall_layers; ++k) {
-          if (k * spacing <= finer_depth + 1e-9 * spacing) continue;
-          s.push_back(x, sign * (half_h + k * spacing), Kind::dummy, wall, edge, 0, -sign);
+    std::vector<std::pair<double, std::int64_t>> edges;  // (x, index) of this plate's edge particles
+    for (int level = finest; level >= 0; --level) {
+      const double spacing = zones.spacing(level);
+      const long columns = std::lround(prm.domain_length() / spacing);
+      std::sort(edges.begin(), edges.end());  // the finer levels' edge particles, searched below
+      const auto finer_end = edges.end() - edges.begin();
+      for (long i = 0; i < columns; ++i) {
+        const double x = -g.upstream_length + (i + inset) * spacing;
+        const int plate_level = zones.plate_level(x, side == 1);
+        if (plate_level < level) continue;
+        std::int64_t owner = -1, partner = -1;
+        if (plate_level == level) {
+          owner = static_cast<std::int64_t>(s.size());
+          s.push_back(x, sign * (half_h + inset * spacing), Kind::edge, wall, -1, 0, -sign);
           s.level.back() = static_cast<std::int8_t>(level);
+          edges.push_back({x, owner});
+          if (side == 0 && std::fabs(x - target_x) < best) {
+            best = std::fabs(x - target_x);
+            ch.pressure_reference_id = owner;
+          }
+        } else {  // below a finer stretch: the nearest finer edge particles
+          const auto end = edges.begin() + finer_end;
+          auto above = std::lower_bound(edges.begin(), end, std::make_pair(x - 1e-9 * spacing, std::int64_t{-1}));
+          if (above == end || std::fabs(above->first - x) > 1e-9 * spacing) {
+            partner = above == end ? -1 : above->second;
+            if (above != edges.begin()) --above;
+          }
+          owner = above->second;
+          if (partner == owner) partner = -1;
+        }
+        const int first = plate_level == level ? 1 : first_row_below_finer(level);
+        for (int k = first; k <= last_row(level); ++k) {
+          s.push_back(x, sign * (half_h + (k + inset) * spacing), Kind::dummy, wall, owner, 0, -sign);
+          s.level.back() = static_cast<std::int8_t>(level);
+          if (partner >= 0 && prm.scheme.dummy_pressure_point == DummyPressurePoint::foot_point) {
+            const std::size_t d = s.size() - 1;
+            s.partner_id[d] = partner;
+            s.owner_weight[d] = 1 - (x - s.x[owner]) / (s.x[partner] - s.x[owner]);
+          }
         }
       }
     }
   }
-  // Body: edge layer on the surface, dummy layers inside, each dummy owned by the edge
+  // Body: edge layer on the surface (or half a spacing inside), dummy layers behind it, each dummy owned by the edge
   // particle nearest to the surface point on its normal (and, with 'foot_point', a partner),
   // at the spacing of the zone that holds the body (check_refinement: the finest).
   if (ch.body) {
     const int body_level = zones.level_at(0, 0);
     const double spacing = zones.spacing(body_level);
     const std::int64_t first_edge = static_cast<std::int64_t>(s.size());
-    for (const auto& e : ch.body->edge_points(spacing))
+    for (const auto& e : ch.body->edge_points(spacing, inset))
       s.push_back(e.x, e.y, Kind::edge, Wall::body, -1, e.nx, e.ny);
     const std::int64_t end_edge = static_cast<std::int64_t>(s.size());
-    for (const auto& d : ch.body->dummy_points(spacing, g.wall_layers)) {
-      const WallPoint foot = ch.body->closest_surface_point(d.x, d.y);
+    for (const auto& d : ch.body->dummy_points(spacing, g.wall_layers, inset)) {
+      WallPoint foot = ch.body->closest_surface_point(d.x, d.y);
+      foot.x -= inset * spacing * foot.nx;  // the foot on the edge layer
+      foot.y -= inset * spacing * foot.ny;
       std::int64_t owner = first_edge;
       double nearest = std::numeric_limits<double>::max();
       for (std::int64_t e = first_edge; e < end_edge; ++e) {

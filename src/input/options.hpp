@@ -11,6 +11,10 @@
 namespace isph {
 
 enum class BodyShape { circle, square, none };
+// Where the walls' first layer sits: on the surface (edge particles on it, the first fluid row
+// one spacing off; Lee et al. 2007) or half a spacing behind it, the fluid lattice at the
+// centres of the cells whose faces are the surfaces (the fluid fills the channel up to them).
+enum class WallLayout { on_surface, half_spacing };
 enum class SchemePreset { lee2007, modern };
 enum class KernelType { quintic, cubic, wendland2 };
 enum class ViscousForm { monaghan, morris };
@@ -53,6 +57,7 @@ struct OptionNames;
 
 ISPH_OPTION_NAMES(BodyShape, {"circle", BodyShape::circle}, {"square", BodyShape::square},
                   {"none", BodyShape::none})
+ISPH_OPTION_NAMES(WallLayout, {"on_surface", WallLayout::on_surface}, {"half_spacing", WallLayout::half_spacing})
 ISPH_OPTION_NAMES(SchemePreset, {"lee2007", SchemePreset::lee2007}, {"modern", SchemePreset::modern})
 ISPH_OPTION_NAMES(KernelType, {"quintic", KernelType::quintic}, {"cubic", KernelType::cubic},
                   {"wendland2", KernelType::wendland2})

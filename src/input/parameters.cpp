@@ -225,8 +225,13 @@ const std::vector<KeySpec>& key_table() {
                "initial particle spacing; H, upstream_length and the domain length must be multiples"),
       integer_key("geometry", "wall_layers", &P::geometry, &GeometryParams::wall_layers, 4, 1, 10,
                   "", "dummy particle layers behind each wall's edge layer (paper: 4)"),
+      enum_key("geometry", "wall_layout", &P::geometry, &GeometryParams::wall_layout, WallLayout::on_surface,
+               "the first wall layer (edge particles) on the plates' and body's surfaces, the "
+               "first fluid row one spacing off ('on_surface', the paper), or half a spacing behind "
+               "them with the fluid on the cell centres up to the surfaces ('half_spacing'; a "
+               "graded plate then continues its zone's lattice)"),
       real_key("geometry", "fluid_clearance", &P::geometry, &GeometryParams::fluid_clearance, 0.5,
-               0, 1.5, false, "dr", "lattice points nearer the body surface than this are not fluid"),
+               0, 1.5, false, "dr", "lattice points nearer the body's first wall layer than this are not fluid"),
       real_key("geometry", "position_noise", &P::geometry, &GeometryParams::position_noise, 0.0, 0,
                0.3, false, "dr",
                "fluid particles start displaced by a random vector of up to this length (fixed "
@@ -487,6 +492,10 @@ void check_consistency(const Parameters& p) {
         broken(key, "the body must lie inside the periodic domain with a kernel support to spare "
                     "(at least D/2 + " + format_real(support) + " dr)");
   }
+  if (g.wall_layout == WallLayout::half_spacing && p.scheme.wall_velocity == WallVelocity::zero)
+    broken("geometry.wall_layout", "'half_spacing' puts the edge particles half a spacing behind the surface, "
+                                   "where scheme.wall_velocity = 'zero' would hold the no-slip; it needs "
+                                   "'extrapolated' (the modern preset's)");
   check_refinement(p);
   if (p.scheme.time_integration == TimeIntegration::midpoint &&
       p.scheme.position_update == PositionUpdate::mean_velocity)

@@ -18,9 +18,17 @@ struct GeometryParams {
   double downstream_length;  // ... to +downstream_length (L_D) [length]
   double dr;                 // initial lattice spacing [length]
   int wall_layers;           // dummy layers behind each edge layer
+  WallLayout wall_layout;    // the first wall layer on the surface or half a spacing behind it
   double fluid_clearance;    // lattice points closer than this (in dr) to the body are dropped
   double position_noise;     // fluid positions perturbed uniformly by up to this (in dr)
 };
+
+/// The first wall layer's depth behind its surface, and the fluid lattice's offset from the
+/// plates and from x = -upstream_length, in the spacing: 0 on the surface, 1/2 half a spacing
+/// behind it (the lattice at cell centres).
+inline double wall_inset_over_spacing(const GeometryParams& g) {
+  return g.wall_layout == WallLayout::half_spacing ? 0.5 : 0.0;
+}
 
 struct PhysicsParams {
   double reynolds;       // Re = U0 D / nu

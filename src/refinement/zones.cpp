@@ -18,14 +18,16 @@ RefinementZones::RefinementZones(const Parameters& p)
       x_min_(-p.geometry.upstream_length),
       length_x_(p.domain_length()) {
   std::copy(std::begin(p.refinement.box), std::end(p.refinement.box), boxes_);
-  // The regions particles split and merge by: each rectangle half a level-0 spacing down and to
-  // the left, onto the faces of the level-0 cells (whose centres are the lattice nodes), so that
-  // no lattice particle of any level starts on a face, where a drift of round-off would split
-  // it; a face on a plate reaches past it.
-  const double reach = 1e-9 * dr_;
+  // The regions particles split and merge by: the rectangles on the faces of the level-0 cells
+  // whose centres are the lattice points, so that no lattice particle of any level starts on a
+  // face, where a drift of round-off would split it: with the lattice on the cells' corners
+  // (wall_layout 'on_surface') each rectangle moves half a level-0 spacing down and to the left,
+  // with the lattice on the cell centres ('half_spacing') it stays. A face on a plate reaches
+  // past it.
+  const double reach = 1e-9 * dr_, shift = region_shift(p.geometry);
   for (int l = 0; l < levels_; ++l) {
     const RefinementBox& b = boxes_[l];
-    regions_[l] = {b.x_min - 0.5 * dr_, b.x_max - 0.5 * dr_, b.y_min - 0.5 * dr_, b.y_max - 0.5 * dr_};
+    regions_[l] = {b.x_min - shift, b.x_max - shift, b.y_min - shift, b.y_max - shift};
     if (b.y_min <= -half_height_ + reach) regions_[l].y_min = -std::numeric_limits<double>::infinity();
     if (b.y_max >= half_height_ - reach) regions_[l].y_max = std::numeric_limits<double>::infinity();
   }
@@ -125,7 +127,7 @@ void check_refinement(const Parameters& p) {
                                ") with a band of at least " + length_text(band) +
                                " (its kernel support) around it, the zone taken on the level-0 cell faces dr/2 "
                                "below and left of its rectangle";
-    const double shift = 0.5 * g.dr;  // RefinementZones: the region the particles split by
+    const double shift = region_shift(g);  // RefinementZones: the region the particles split by
     if (-half_d - (b.x_min - shift) < band - reach) p.reject(key(l, "x_min"), inside);
     if ((b.x_max - shift) - half_d < band - reach) p.reject(key(l, "x_max"), inside);
     if (-half_d - (b.y_min - shift) < band - reach) p.reject(key(l, "y_min"), inside);

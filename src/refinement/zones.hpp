@@ -13,6 +13,12 @@
 
 namespace isph {
 
+/// How far each zone's rectangle moves down and to the left to give the region particles
+/// split and merge by (RefinementZones): onto the faces of the level-0 cells around the lattice
+/// points, half a level-0 spacing with the lattice on the cell corners, none with it on their
+/// centres [length].
+inline double region_shift(const GeometryParams& g) { return (0.5 - wall_inset_over_spacing(g)) * g.dr; }
+
 class RefinementZones {
 public:
   explicit RefinementZones(const Parameters& p);
@@ -23,9 +29,9 @@ public:
   double spacing(int level) const { return dr_ / static_cast<double>(1 << level); }
   /// Smoothing length of `level` [length].
   double smoothing_length(int level) const { return h_over_dr_ * spacing(level); }
-  /// The finest level whose region holds (x, y): its rectangle moved half a level-0 spacing
-  /// down and to the left (onto the faces of the level-0 cells; a face on a plate reaches past
-  /// it), [x_min, x_max) x [y_min, y_max), periodic in x.
+  /// The finest level whose region holds (x, y): its rectangle moved by region_shift down and
+  /// to the left (onto the faces of the level-0 cells; a face on a plate reaches past it),
+  /// [x_min, x_max) x [y_min, y_max), periodic in x.
   int level_at(double x, double y) const;
   /// The finest level whose rectangle, widened by its outer level's spacing dr_(l-1) on every
   /// side, holds (x, y): a particle finer than this has left its zone by more than a coarse

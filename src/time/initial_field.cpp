@@ -20,6 +20,13 @@ struct Mismatch {
   }
 };
 
+// Whether a source's edge particle at `distance` from this case's surface sits where an edge
+// particle of spacing up to dr would: from on the surface to half a spacing behind it
+// (geometry.wall_layout, the source's own; a graded source's body is finer than its plates).
+bool edge_on_wall(double distance, double dr, double tolerance) {
+  return distance <= tolerance && distance >= -0.5 * dr - tolerance;
+}
+
 // The source's spacing from the bottom plate's edge layer (one edge particle per dr along the
 // periodic length), after checking both plates sit where this case's plates are.
 double source_spacing(const Mismatch& mismatch, const ParticleStore& s, const Channel& channel,
@@ -27,17 +34,19 @@ double source_spacing(const Mismatch& mismatch, const ParticleStore& s, const Ch
   std::size_t plate_edges = 0;
   double x_lo = 1e300, x_hi = -1e300;
   for (std::size_t a = 0; a < s.size(); ++a) {
-    if (s.kind[a] != Kind::edge || (s.wall[a] != Wall::bottom_plate && s.wall[a] != Wall::top_plate))
-      continue;
-    if (std::fabs(channel.distance_to_wall(s.wall[a], s.x[a], s.y[a])) > 1e-6 * channel.height)
-      mismatch("its plates are not at y = -H/2, +H/2 of this case (channel_height differs)");
-    if (s.wall[a] != Wall::bottom_plate) continue;
+    if (s.kind[a] != Kind::edge || s.wall[a] != Wall::bottom_plate) continue;
     ++plate_edges;
     x_lo = std::min(x_lo, s.x[a]);
     x_hi = std::max(x_hi, s.x[a]);
   }
   if (plate_edges < 4) mismatch("it holds no channel plates: not a restart file of a channel run");
   const double dr = length / static_cast<double>(plate_edges);
+  for (std::size_t a = 0; a < s.size(); ++a)
+    if (s.kind[a] == Kind::edge && (s.wall[a] == Wall::bottom_plate || s.wall[a] == Wall::top_plate) &&
+        !edge_on_wall(channel.distance_to_wall(s.wall[a], s.x[a], s.y[a]), dr, 1e-6 * channel.height)) {
+      mismatch("its plates are not at y = -H/2, +H/2 of this case (channel_height differs)");
+      break;
+    }
   const DomainBox& box = channel.box;
   if (x_lo < box.x_min - 1e-6 * length || x_hi > box.x_min + length ||
       std::fabs((x_hi - x_lo) - (length - dr)) > 1e-6 * length) {
@@ -49,7 +58,7 @@ double source_spacing(const Mismatch& mismatch, const ParticleStore& s, const Ch
   return dr;
 }
 
-void check_body(const Mismatch& mismatch, const ParticleStore& s, const Channel& channel,
+void check_body(const Mismatch& mismatch, const ParticleStore& s, const Channel& channel, double source_dr,
                 double tolerance) {
   std::size_t body_edges = 0;
   for (std::size_t a = 0; a < s.size(); ++a) {
@@ -57,7 +66,7 @@ void check_body(const Mismatch& mismatch, const ParticleStore& s, const Channel&
     ++body_edges;
     if (!channel.body) mismatch("it has a body and this case has none");
     const double d = channel.distance_to_wall(Wall::body, s.x[a], s.y[a]);
-    if (std::fabs(d) > tolerance) {
+    if (!edge_on_wall(d, source_dr, tolerance)) {
       std::ostringstream why;
       why << "its body's edge particle at (" << s.x[a] << ", " << s.y[a] << ") lies " << d
           << " from this case's body surface (body, diameter or position differ)";
@@ -83,7 +92,7 @@ InitialField interpolate_initial_field(const std::string& path, const Parameters
   field.source_time = source.step_state.time;
   field.body_force = source.step_state.body_force;
   field.source_dr = source_spacing(mismatch, s, channel, params.domain_length());
-  check_body(mismatch, s, channel, 0.25 * std::min(field.source_dr, params.geometry.dr));
+  check_body(mismatch, s, channel, field.source_dr, 0.25 * std::min(field.source_dr, params.geometry.dr));
 
   ParticleStore& target = channel.particles;
   std::vector<double> X, Y;

@@ -38,6 +38,8 @@ check inconsistent "inconsistent.nml:3: key 'scheme.h_over_dr': kernel support" 
 check unreadable "missing.nml: cannot open the input file" missing.nml
 printf '&time\n/\n' > ok.nml
 check override "command line argument 1: key 'time.cfl': value 5 out of range" ok.nml time.cfl=5
+check half_spacing_zero_velocity "command line argument 1: key 'geometry.wall_layout': 'half_spacing' puts the edge particles" \
+  ok.nml geometry.wall_layout=half_spacing scheme.scheme=lee2007
 # A folder given as the case file; a UTF-8 byte-order mark (read past); a megabyte of a value
 # (not echoed whole); a line break inside a string.
 check folder_case "is a folder, not a case file" "$work"

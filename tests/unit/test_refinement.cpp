@@ -275,6 +275,7 @@ KernelSums check_graded_channel(const std::vector<std::string>& keys) {
   const Channel ch = build_channel(p);
   const ParticleStore& s = ch.particles;
   const double half_h = 2.5;
+  const bool half_spacing = p.geometry.wall_layout == WallLayout::half_spacing;
   double fluid_area = 0;
   std::size_t body_walls = 0;
   for (std::size_t a = 0; a < s.size(); ++a) {
@@ -287,17 +288,20 @@ KernelSums check_graded_channel(const std::vector<std::string>& keys) {
       EXPECT_EQ(s.level[a], 2);
       ++body_walls;
     } else if (s.kind[a] == Kind::dummy) {
-      // Every plate dummy lies on its edge particle's normal, no deeper than the coarse layers.
-      EXPECT_EQ(s.x[s.owner[a]], s.x[a]);
-      EXPECT_LE(std::fabs(s.y[a]) - half_h, p.geometry.wall_layers * p.geometry.dr + 1e-12);
+      // Every plate dummy lies on its edge particle's normal (half_spacing: within half its
+      // spacing of it), no deeper than the coarse layers.
+      if (half_spacing) EXPECT_LE(std::fabs(s.x[s.owner[a]] - s.x[a]), 0.5 * zones.spacing(s.level[a]) + 1e-12);
+      else EXPECT_EQ(s.x[s.owner[a]], s.x[a]);
+      EXPECT_LE(std::fabs(s.y[a]) - half_h, (p.geometry.wall_layers + (half_spacing ? 0.5 : 0.0)) * p.geometry.dr + 1e-12);
     }
     EXPECT_DOUBLE_EQ(s.h[a], zones.smoothing_length(s.level[a]));
     EXPECT_DOUBLE_EQ(s.volume[a], std::pow(zones.spacing(s.level[a]), 2));
   }
   EXPECT_GT(body_walls, 0u);
-  // The fluid's volume is the channel's open area (each level's first row a spacing off the
-  // plates, as on the uniform lattice) to within the rows of the body's clearance.
-  const double open = (p.geometry.channel_height - 0.1) * p.domain_length() - ch.body->area();
+  // The fluid's volume is the channel's open area (on_surface: each level's first row a spacing
+  // off the plates, as on the uniform lattice; half_spacing: the whole height) to within the
+  // rows of the body's clearance.
+  const double open = (p.geometry.channel_height - (half_spacing ? 0.0 : 0.1)) * p.domain_length() - ch.body->area();
   EXPECT_NEAR(fluid_area / open, 1.0, 0.005);
   // Kernel sums of the start: near the plates (walls complete at every level) and at the zone
   // faces.
@@ -341,6 +345,30 @@ TEST(Refinement, GradedChannelFillsEachZoneAtItsSpacingWithCompleteWalls) {
   for (const KernelSums& k : {coarse, graded}) {
     EXPECT_GT(k.all_min, 0.83);
     EXPECT_LT(k.all_max, 1.21);
+  }
+}
+
+// With the walls half a spacing behind the surfaces (geometry.wall_layout = 'half_spacing') the
+// lattice sits on cell centres, a split row's daughters on the finer cells' centres, and a
+// graded plate continues its zone's lattice: the first fine row under a zone that reaches a
+// plate has a complete wall, unlike the on-surface layout's (above).
+TEST(Refinement, HalfSpacingWallsMakeGradedPlatesComplete) {
+  const std::vector<std::string> half = {"geometry.wall_layout=half_spacing", "scheme.wall_velocity=extrapolated"};
+  const KernelSums coarse = check_graded_channel(with(two_zones, half));
+  const KernelSums graded = check_graded_channel(with(with(two_zones, half), {"refinement.plates=graded"}));
+  std::printf("graded start, half_spacing walls: kernel sums %.4f-%.4f, within 3 h of a plate %.4f-%.4f (coarse "
+              "plates), %.4f-%.4f and %.4f-%.4f (graded plates)\n", coarse.all_min, coarse.all_max,
+              coarse.near_wall_min, coarse.near_wall_max, graded.all_min, graded.all_max, graded.near_wall_min,
+              graded.near_wall_max);
+  // Measured 0.9454 lowest near a plate with either plates, where a zone's face meets the plate
+  // (the faces' own deficit, 0.9454 inside the channel too); 0.9168 lowest overall, beside the
+  // circle where the lattice's cells leave the widest gap to the edge ring.
+  EXPECT_GT(graded.near_wall_min, coarse.near_wall_min - 1e-3);
+  EXPECT_GT(graded.near_wall_min, 0.94);
+  EXPECT_LT(graded.near_wall_max, 1.08);
+  for (const KernelSums& k : {coarse, graded}) {
+    EXPECT_GT(k.all_min, 0.91);
+    EXPECT_LT(k.all_max, 1.15);
   }
 }
 

@@ -231,6 +231,86 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
   EXPECT_LT(v3, 0.05);
 }
 
+// The walls half a spacing behind the plates (geometry.wall_layout = 'half_spacing'): the fluid
+// fills the whole height at every spacing, and a graded plate continues its zone's lattice
+// (Refinement.HalfSpacingWallsMakeGradedPlatesComplete). A channel twice as long as above with
+// an H/20 zone over most of it (and an H/40 zone inside it), plates graded under them; the
+// profile error is the largest |mean of u - u_exact| / (1.5 U0) over a row of the zone's
+// lattice, its fluid particles of the zone's level in 0.9 <= x < 1.5 (0.3 H or more from every
+// face), the worst over the steps of t = 3.5-4. The uniform runs at the zone's spacing take the
+// same viscous sum as the graded ones (the corrected form, scheme.viscous_correction).
+namespace {
+double row_profile_error(const std::vector<std::string>& keys, int level, double spacing) {
+  std::vector<std::string> all = {"scheme.scheme=modern", "scheme.shifting=lind2012"};
+  all.insert(all.end(), keys.begin(), keys.end());
+  const int rows = static_cast<int>(std::lround(1.0 / spacing)) + 1;
+  const double inset =
+      std::count(keys.begin(), keys.end(), std::string("geometry.wall_layout=half_spacing")) > 0 ? 0.5 : 0.0;
+  double worst = 0;
+  const auto run = run_channel(all, [&](const Simulation& sim) {
+    if (sim.time() < 3.5 - 1e-12) return;
+    const ParticleStore& s = sim.particles();
+    std::vector<double> sum(rows, 0.0), count(rows, 0.0);
+    for (std::size_t a = 0; a < s.size(); ++a) {
+      if (s.kind[a] != Kind::fluid || s.level[a] != level || s.x[a] < 0.9 || s.x[a] >= 1.5) continue;
+      // Bins of one spacing centred on the lattice's rows, (j + inset) spacing from the plate.
+      const int row = std::clamp(static_cast<int>(std::floor((s.y[a] + 0.5) / spacing - inset + 0.5)), 0, rows - 1);
+      const double eta = 2 * s.y[a];
+      sum[row] += (s.u[a] - 1.5 * (1 - eta * eta)) / 1.5;
+      count[row] += 1;
+    }
+    int filled = 0;
+    for (int r = 0; r < rows; ++r)
+      if (count[r] > 0) worst = std::max(worst, std::fabs(sum[r] / count[r])), ++filled;
+    EXPECT_GE(filled, rows - 2);  // every row of the lattice holds particles of the level
+  });
+  return run ? worst : 1e9;
+}
+}  // namespace
+
+TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
+  const std::vector<std::string> channel = {"geometry.downstream_length=2.4", "geometry.wall_layout=half_spacing"};
+  std::vector<std::string> one_zone = channel;
+  for (const char* key : {"geometry.dr=0.1", "refinement.plates=graded", "refinement.levels=1", "refinement.level1_x_min=0.3",
+                          "refinement.level1_x_max=2.1", "refinement.level1_y_min=-0.5", "refinement.level1_y_max=0.5"})
+    one_zone.push_back(key);
+  std::vector<std::string> two_zones = one_zone;
+  two_zones[4] = "refinement.levels=2";
+  for (const char* key : {"refinement.level2_x_min=0.6", "refinement.level2_x_max=1.8", "refinement.level2_y_min=-0.5",
+                          "refinement.level2_y_max=0.5"})
+    two_zones.push_back(key);
+  auto uniform = [&](const char* dr, double spacing, const char* viscous) {
+    std::vector<std::string> keys = channel;
+    keys.push_back(dr);
+    keys.push_back(viscous);
+    return row_profile_error(keys, 0, spacing);
+  };
+  const char* corrected = "scheme.viscous_correction=always";
+  const double graded2 = row_profile_error(one_zone, 1, 0.05), graded3 = row_profile_error(two_zones, 2, 0.025);
+  const double uniform1 = uniform("geometry.dr=0.1", 0.1, corrected);
+  const double uniform2 = uniform("geometry.dr=0.05", 0.05, corrected), uniform3 = uniform("geometry.dr=0.025", 0.025, corrected);
+  // The same H/20 comparison with the walls on the surfaces (plates coarse, the default there).
+  std::vector<std::string> on_surface = one_zone;
+  on_surface[1] = "geometry.wall_layout=on_surface";
+  on_surface[3] = "refinement.plates=coarse";
+  const double graded2_on_surface = row_profile_error(on_surface, 1, 0.05);
+  const double uniform2_on_surface =
+      row_profile_error({channel[0], "geometry.dr=0.05", corrected}, 0, 0.05);
+  std::printf("Poiseuille, half_spacing walls, graded plates: profile error %.5f in the H/20 zone, %.5f in the H/40 "
+              "zone; uniform H/10 %.5f, H/20 %.5f, H/40 %.5f (corrected viscous sum); on_surface walls, coarse "
+              "plates: H/20 zone %.5f, uniform H/20 %.5f\n",
+              graded2, graded3, uniform1, uniform2, uniform3, graded2_on_surface, uniform2_on_surface);
+  // Measured 0.00451 and 0.00269 against 0.00371 and 0.00138 (1.22 and 1.95 times); on the
+  // surface 0.01273 against 0.00235 (5.4 times): the graded zone gains most of the fine
+  // lattice's accuracy, not all of it (within 10 % of the uniform run is not reached). The
+  // bounds are regression guards with a margin; the layout must beat the on-surface one.
+  EXPECT_LT(graded2, 1.35 * uniform2);
+  EXPECT_LT(graded3, 2.2 * uniform3);
+  EXPECT_LT(graded2 / uniform2, 0.7 * graded2_on_surface / uniform2_on_surface);
+  EXPECT_LT(uniform3, 0.6 * uniform2);  // the layout converges
+  EXPECT_LT(uniform2, 0.6 * uniform1);
+}
+
 // Pressure noise across zone faces: in the flow-rate driven periodic channel the exact pressure
 // is uniform, so the spread of p over the fluid is noise. Particles split on entering the zone
 // and merge on leaving it; the noise and the mean pressure near the faces (within one coarse
