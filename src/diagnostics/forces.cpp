@@ -6,23 +6,39 @@ WallForce wall_force(const NeighbourList& list, const ParticleStore& s, Wall wal
                      const ViscousTerm& viscous, double density, double level,
                      const std::vector<double>& u, const std::vector<double>& v) {
   WallForce f;
-  // Few particles belong to walls: a serial loop in particle order is cheap and deterministic.
-  for (std::size_t b = 0; b < list.rows(); ++b) {
+  const std::size_t rows = list.rows();
+  // Few particles belong to walls: serial loops in particle order are cheap and deterministic.
+  // Pressure (Eq. 10): the pair force on wall particle b from fluid particle a is minus the
+  // force on a from b.
+  for (std::size_t b = 0; b < rows; ++b) {
     if (s.wall[b] != wall) continue;
     for (std::int64_t k = list.offset[b]; k < list.offset[b + 1]; ++k) {
       const std::int32_t a = list.index[k];
       if (s.kind[a] != Kind::fluid) continue;
       const double r_ab_x = -list.dx[k], r_ab_y = -list.dy[k];  // list holds r_b - r_a here
-      const double pair_scale = s.mass[a] * s.volume[b] / density;
-      const double w = pair_scale * (s.p[a] + s.p[b] - 2 * level) * list.F[k];
+      const double w = s.mass[a] * s.volume[b] / density * (s.p[a] + s.p[b] - 2 * level) * list.F[k];
       f.pressure_x += w * r_ab_x;
       f.pressure_y += w * r_ab_y;
-      double ax = 0, ay = 0;
-      viscous.pair(u[a] - u[b], v[a] - v[b], r_ab_x, r_ab_y, list.r2[k], list.F[k], s.volume[b],
-                   pair_smoothing_length(s.h[a], s.h[b]), ax, ay);
-      f.viscous_x -= s.mass[a] * ax;
-      f.viscous_y -= s.mass[a] * ay;
     }
+  }
+  // Viscous (Eq. 12): minus the wall's share of each owned fluid row next to it, so the wall
+  // feels what the fluid feels from it, whether the sum is plain or corrected.
+  std::vector<char> next_to_wall(rows, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < rows; ++a) {
+    if (s.kind[a] != Kind::fluid) continue;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k)
+      if (s.wall[list.index[k]] == wall) {
+        next_to_wall[a] = 1;
+        break;
+      }
+  }
+  for (std::size_t a = 0; a < rows; ++a) {
+    if (!next_to_wall[a]) continue;
+    double ax = 0, ay = 0;
+    viscous.wall_share(list, s, u, v, a, wall, ax, ay);
+    f.viscous_x -= s.mass[a] * ax;
+    f.viscous_y -= s.mass[a] * ay;
   }
   return f;
 }

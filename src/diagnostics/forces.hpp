@@ -1,6 +1,10 @@
-// Force of the fluid on a wall (the body or the plates), from the same pair interactions the
-// fluid feels (Eqs. 10 and 12): the pair force on wall particle b from fluid particle a is minus
-// the force on a from b, so the sums conserve momentum exactly.
+// Force of the fluid on a wall (the body or the plates), from the same interactions the fluid
+// feels (Eqs. 10 and 12): the pressure pair force on wall particle b from fluid particle a is
+// minus the force on a from b, and the viscous force is minus the wall's share of each fluid
+// row (ViscousTerm::wall_share), so what the wall gets is what the fluid loses to it. On the
+// plain viscous sum the shares are pair terms and the sums conserve momentum exactly; the
+// corrected sum (scheme.viscous_correction) is not pairwise antisymmetric, and its shares carry
+// each row's correction, which the plain pair terms would leave out.
 //
 // Cd = 2 F_x / (rho U0^2 D), Cl = 2 F_y / (rho U0^2 D) (equations.md). The driving body force
 // acts on the fluid only, so the mean pressure gradient it replaces adds nothing here.

@@ -145,11 +145,40 @@ public:
 #pragma omp parallel for schedule(static)
         for (std::size_t a = 0; a < n; ++a) {
           ax[a] = ay[a] = 0;
-          if (s.kind[a] == Kind::fluid) graded_row(list, a, h, volume, u, v, ax[a], ay[a]);
+          if (s.kind[a] == Kind::fluid)
+            graded_row(list, a, h, volume, u, v, ax[a], ay[a]);
         }
       }
     });
   }
+
+  // The weights' moments a corrected row needs (graded_row): the scale sum V F r^4/(r^2+eta^2),
+  // M = sum V F r (x) r, and the first-order moments of the pair terms, Morris: sum w r with w
+  // the pair weight; Monaghan: sum c r (x) r (x) r.
+  struct RowMoments {
+    double moment = 0, mxx = 0, mxy = 0, myy = 0;
+    double wx = 0, wy = 0;
+    double txxx = 0, txxy = 0, txyy = 0, tyyy = 0;
+    void add(double nu, double vf, double dx, double dy, double r2, double eta2) {
+      moment += vf * r2 * r2 / (r2 + eta2);
+      mxx += vf * dx * dx;
+      mxy += vf * dx * dy;
+      myy += vf * dy * dy;
+      if constexpr (std::is_same_v<Pair, MorrisPair>) {
+        const double w = 2.0 * nu * vf * r2 / (r2 + eta2);
+        wx += w * dx;
+        wy += w * dy;
+      } else {
+        const double c = 8.0 * nu * vf / (r2 + eta2);
+        txxx += c * dx * dx * dx;
+        txxy += c * dx * dx * dy;
+        txyy += c * dx * dy * dy;
+        tyyy += c * dy * dy * dy;
+      }
+    }
+    double det() const { return mxx * myy - mxy * mxy; }
+    bool singular() const { return moment >= 0 || std::fabs(det()) <= 0; }
+  };
 
   // One row on a graded set. A neighbourhood of two spacings and two h_ab is not symmetric, so
   // the plain sum, exact for linear fields on a uniform lattice by symmetry, picks up the
@@ -161,57 +190,100 @@ public:
   template <class H, class V>
   void graded_row(const NeighbourList& list, std::size_t a, H h, V volume, const std::vector<double>& u,
                   const std::vector<double>& v, double& ax, double& ay) const {
-    double sx = 0, sy = 0, moment = 0;
-    double mxx = 0, mxy = 0, myy = 0, gux = 0, guy = 0, gvx = 0, gvy = 0;  // sum V F r (x) r, sum V F du (x) r
-    double wx = 0, wy = 0;                    // Morris: sum of the pair weights times r
-    double txxx = 0, txxy = 0, txyy = 0, tyyy = 0;  // Monaghan: sum of c r (x) r (x) r
+    RowMoments m;
+    double sx = 0, sy = 0, gux = 0, guy = 0, gvx = 0, gvy = 0;  // sum V F du (x) r
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
       const std::int32_t b = list.index[k];
       const double dx = list.dx[k], dy = list.dy[k], r2 = list.r2[k], F = list.F[k];
       const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
       const double u_ab = u[a] - u[b], v_ab = v[a] - v[b], vf = volume[b] * F;
       Pair::add(nu_ * volume[b], eta2, u_ab, v_ab, dx, dy, r2, F, sx, sy);
-      moment += vf * r2 * r2 / (r2 + eta2);
-      mxx += vf * dx * dx;
-      mxy += vf * dx * dy;
-      myy += vf * dy * dy;
+      m.add(nu_, vf, dx, dy, r2, eta2);
       gux -= vf * u_ab * dx;  // sum V (u_b - u_a) F r
       guy -= vf * u_ab * dy;
       gvx -= vf * v_ab * dx;
       gvy -= vf * v_ab * dy;
-      if constexpr (std::is_same_v<Pair, MorrisPair>) {
-        const double w = 2.0 * nu_ * vf * r2 / (r2 + eta2);
-        wx += w * dx;
-        wy += w * dy;
-      } else {
-        const double c = 8.0 * nu_ * vf / (r2 + eta2);
-        txxx += c * dx * dx * dx;
-        txxy += c * dx * dx * dy;
-        txyy += c * dx * dy * dy;
-        tyyy += c * dy * dy * dy;
-      }
     }
-    // grad u = -M^-1 sum V (u_b - u_a) F r (exact for linear u), M = sum V F r (x) r.
-    const double det = mxx * myy - mxy * mxy;
-    if (moment >= 0 || std::fabs(det) <= 0) {
+    if (m.singular()) {
       ax = sx;
       ay = sy;
       return;
     }
-    const double ixx = myy / det, ixy = -mxy / det, iyy = mxx / det;
+    // grad u = -M^-1 sum V (u_b - u_a) F r (exact for linear u).
+    const double det = m.det(), ixx = m.myy / det, ixy = -m.mxy / det, iyy = m.mxx / det;
     const double jxx = -(ixx * gux + ixy * guy), jxy = -(ixy * gux + iyy * guy);  // du/dx, du/dy
     const double jyx = -(ixx * gvx + ixy * gvy), jyy = -(ixy * gvx + iyy * gvy);  // dv/dx, dv/dy
     // u_a - u_b = r_ab . grad u + second order: the first-order part out of every pair.
     if constexpr (std::is_same_v<Pair, MorrisPair>) {
-      sx -= jxx * wx + jxy * wy;
-      sy -= jyx * wx + jyy * wy;
+      sx -= jxx * m.wx + jxy * m.wy;
+      sy -= jyx * m.wx + jyy * m.wy;
     } else {
       const double sym = jxy + jyx;
-      sx -= jxx * txxx + sym * txxy + jyy * txyy;
-      sy -= jxx * txxy + sym * txyy + jyy * tyyy;
+      sx -= jxx * m.txxx + sym * m.txxy + jyy * m.txyy;
+      sy -= jxx * m.txxy + sym * m.txyy + jyy * m.tyyy;
     }
-    ax = -2.0 / moment * sx;
-    ay = -2.0 / moment * sy;
+    ax = -2.0 / m.moment * sx;
+    ay = -2.0 / m.moment * sy;
+  }
+
+  // The same row split by neighbour: it is linear in each u_a - u_b (the gradient too), so it is
+  // sum_b K_ab (u_a - u_b) with one coefficient K_ab per neighbour, the gradient's part included;
+  // the share of the neighbours `counted(b)` picks is their terms' sum. Two passes (moments,
+  // then the terms), so only the force diagnostic uses it; the sum over all neighbours is
+  // graded_row's result to round-off (Operators.ViscousWallSharesAddUpToTheRow).
+  template <class H, class V, class Counted>
+  void graded_share(const NeighbourList& list, std::size_t a, H h, V volume, const std::vector<double>& u,
+                    const std::vector<double>& v, Counted counted, double& ax, double& ay) const {
+    RowMoments m;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const std::int32_t b = list.index[k];
+      m.add(nu_, volume[b] * list.F[k], list.dx[k], list.dy[k], list.r2[k],
+            pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b])));
+    }
+    const bool plain = m.singular();
+    const double det = m.det();
+    const double ixx = plain ? 0 : m.myy / det, ixy = plain ? 0 : -m.mxy / det, iyy = plain ? 0 : m.mxx / det;
+    double sx = 0, sy = 0;
+    for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+      const std::int32_t b = list.index[k];
+      if (!counted(b)) continue;
+      const double dx = list.dx[k], dy = list.dy[k], r2 = list.r2[k], F = list.F[k];
+      const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
+      const double u_ab = u[a] - u[b], v_ab = v[a] - v[b], vf = volume[b] * F;
+      Pair::add(nu_ * volume[b], eta2, u_ab, v_ab, dx, dy, r2, F, sx, sy);
+      // b's part of the gradient: grad u gets u_ab g, grad v gets v_ab g, g = V F M^-1 r_ab.
+      const double gx = vf * (ixx * dx + ixy * dy), gy = vf * (ixy * dx + iyy * dy);
+      if constexpr (std::is_same_v<Pair, MorrisPair>) {
+        const double c = gx * m.wx + gy * m.wy;
+        sx -= u_ab * c;
+        sy -= v_ab * c;
+      } else {
+        const double jxx = u_ab * gx, sym = u_ab * gy + v_ab * gx, jyy = v_ab * gy;
+        sx -= jxx * m.txxx + sym * m.txxy + jyy * m.txyy;
+        sy -= jxx * m.txxy + sym * m.txyy + jyy * m.tyyy;
+      }
+    }
+    ax = plain ? sx : -2.0 / m.moment * sx;
+    ay = plain ? sy : -2.0 / m.moment * sy;
+  }
+
+  void wall_share(const NeighbourList& list, const ParticleStore& s, const std::vector<double>& u,
+                  const std::vector<double>& v, std::size_t a, Wall wall, double& ax, double& ay) const override {
+    ax = ay = 0;
+    const auto of_wall = [&](std::int32_t b) { return s.wall[b] == wall; };
+    visit_resolution(s.h, s.volume, [&](auto h, auto volume) {
+      if (graded_) {
+        graded_share(list, a, h, volume, u, v, of_wall, ax, ay);
+        return;
+      }
+      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+        const std::int32_t b = list.index[k];
+        if (!of_wall(b)) continue;
+        const double eta2 = pair_eta2(eta2_factor_, pair_smoothing_length(h[a], h[b]));
+        Pair::add(nu_ * volume[b], eta2, u[a] - u[b], v[a] - v[b], list.dx[k], list.dy[k], list.r2[k],
+                  list.F[k], ax, ay);
+      }
+    });
   }
 
   void pair(double u_ab, double v_ab, double dx, double dy, double r2, double F, double volume_b,

@@ -411,6 +411,57 @@ TEST(Refinement, ViscousTermIsExactForAQuadraticFieldAcrossZoneFaces) {
   }
 }
 
+// The force diagnostic's viscous part (diagnostics/forces.hpp) is minus each wall's share of
+// the fluid rows. On the corrected sum the row is linear in every u_a - u_b, the velocity
+// gradient's part included, so the shares of the fluid, the plates and the body must add up to
+// the row the fluid feels; a share that left out the gradient's part (the plain pair terms)
+// would not. A smooth shear flow with walls at rest, on the graded start with the body.
+TEST(Refinement, ViscousWallSharesAddUpToTheCorrectedRow) {
+  const Parameters p = default_parameters(two_zones);
+  const Channel ch = build_channel(p);
+  ParticleStore s = ch.particles;
+  for (std::size_t a = 0; a < s.size(); ++a) {
+    const bool fluid = s.kind[a] == Kind::fluid;
+    s.u[a] = fluid ? 1.5 * (1 - std::pow(s.y[a] / 2.5, 2)) + 0.2 * std::sin(s.x[a]) : 0.0;
+    s.v[a] = fluid ? 0.1 * std::cos(s.x[a]) * s.y[a] : 0.0;
+  }
+  const NeighbourList list = two_zone_neighbours(p, ch.box, s);
+  for (ViscousForm form : {ViscousForm::morris, ViscousForm::monaghan}) {
+    const auto viscous = make_viscous_term(form, 0.05, p.scheme.eta2_factor, true);
+    std::vector<double> ax, ay;
+    viscous->accelerations(list, s, s.u, s.v, ax, ay);
+    double worst = 0, scale = 0, body_gap = 0, body_plain = 0;
+    for (std::size_t a = 0; a < s.size(); ++a) {
+      if (s.kind[a] != Kind::fluid) continue;
+      double sx = 0, sy = 0;
+      for (Wall wall : {Wall::none, Wall::bottom_plate, Wall::top_plate, Wall::body}) {
+        double wx = 0, wy = 0;
+        viscous->wall_share(list, s, s.u, s.v, a, wall, wx, wy);
+        sx += wx;
+        sy += wy;
+        if (wall != Wall::body) continue;
+        double px = 0, py = 0;  // the plain pair terms of the body's neighbours
+        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+          const std::int32_t b = list.index[k];
+          if (s.wall[b] == Wall::body)
+            viscous->pair(s.u[a] - s.u[b], s.v[a] - s.v[b], list.dx[k], list.dy[k], list.r2[k], list.F[k],
+                          s.volume[b], pair_smoothing_length(s.h[a], s.h[b]), px, py);
+        }
+        body_gap += std::fabs(wx - px) * s.mass[a];
+        body_plain += std::fabs(px) * s.mass[a];
+      }
+      worst = std::max({worst, std::fabs(sx - ax[a]), std::fabs(sy - ay[a])});
+      scale = std::max({scale, std::fabs(ax[a]), std::fabs(ay[a])});
+    }
+    std::printf("%s: shares against the corrected row: largest difference %.3g (largest row %.3g); "
+                "body shares differ from its plain pair terms by %.3g of them\n",
+                form == ViscousForm::morris ? "Morris" : "Monaghan", worst, scale, body_gap / body_plain);
+    EXPECT_GT(scale, 0.01);
+    EXPECT_LT(worst, 1e-10 * scale);
+    EXPECT_GT(body_gap, 1e-3 * body_plain);  // the correction's part is there
+  }
+}
+
 namespace {
 // The manufactured doubly periodic problem of test_ppe.cpp, p = sin(2 pi x) sin(2 pi y), solved
 // on the given particles (Eq. 13 with per-pair h_ab and the neighbour's volume V_b): the largest
