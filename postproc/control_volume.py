@@ -95,16 +95,11 @@ def face_force(x, y, u, v, p, mu, rho, box):
     return parts, used
 
 
-def main():
-    parser = argparse.ArgumentParser(prog="control_volume.py", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("run", metavar="RUN_DIR")
-    parser.add_argument("--boxes", default=DEFAULT_BOXES)
-    args = parser.parse_args()
-    run = args.run
+def balance(run, boxes=DEFAULT_BOXES):
+    """The balance on each box of `boxes` (text as --boxes): (key = value lines, the boxes' Cd)."""
     for f in ("parameters.nml", "fields_mean.h5", "summary.txt"):
         if not os.path.isfile(os.path.join(run, f)):
-            sys.exit(f"control_volume.py: {run}/{f} is missing")
+            raise SystemExit(f"control_volume.py: {run}/{f} is missing")
     nml = namelist(os.path.join(run, "parameters.nml"))
     D = float(nml["geometry.diameter"])
     rho, u0 = float(nml["physics.density"]), float(nml["physics.bulk_velocity"])
@@ -121,11 +116,11 @@ def main():
     lines = [f"fields = t {t_first:.4g}-{t_last:.4g}", f"body_force = {body_force:.8g}",
              f"cd_pair_sum = {summary.get('cd_window_mean', 'nan')}"]
     cds = []
-    for k, text in enumerate(args.boxes.split(), 1):
+    for k, text in enumerate(boxes.split(), 1):
         box = [float(c) * D for c in text.split(",")]
         parts, used = face_force(x, y, u, v, p, mu, rho, box)
         if not all(np.all(np.isfinite(parts[name])) for name in parts):
-            sys.exit(f"control_volume.py: box {text} crosses nodes without fluid (NaN): keep it off the body and walls")
+            raise SystemExit(f"control_volume.py: box {text} crosses nodes without fluid (NaN): keep it off the body and walls")
         area = (used[1] - used[0]) * (used[3] - used[2]) - body_area
         drive = np.array([rho * body_force * area, 0.0])
         total = parts["flux"] + parts["pressure"] + parts["viscous"] + drive
@@ -137,8 +132,18 @@ def main():
                   f"box{k}_cd_viscous = {parts['viscous'][0] * scale:.6f}",
                   f"box{k}_cd_body_force = {drive[0] * scale:.6f}"]
     lines += [f"cd_mean = {np.mean(cds):.6f}", f"cd_box_spread = {max(cds) - min(cds):.6f}"]
+    return lines, cds
+
+
+def main():
+    parser = argparse.ArgumentParser(prog="control_volume.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run", metavar="RUN_DIR")
+    parser.add_argument("--boxes", default=DEFAULT_BOXES)
+    args = parser.parse_args()
+    lines, _ = balance(args.run, args.boxes)
     text = "\n".join(lines) + "\n"
-    write_atomically(os.path.join(run, "control_volume.txt"), text)
+    write_atomically(os.path.join(args.run, "control_volume.txt"), text)
     print(text, end="")
 
 

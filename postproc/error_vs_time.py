@@ -22,6 +22,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from control_volume import balance  # noqa: E402
+from force_measures import measures  # noqa: E402
 from richardson import extrapolate  # noqa: E402
 from run_files import key_values, run_status, run_wall, write_atomically  # noqa: E402
 
@@ -71,7 +73,30 @@ def load(run_dir):
     row["cd_drift"] = window_drift(run_dir, float(forces["window_start"]), float(forces["window_end"]))
     row["cd_error"] = (row["cd"] - ref["cd"][0]) / ref["cd"][0]
     row["lr_error"] = (row["lr"] - ref["lr"][0]) / ref["lr"][0]
+    row["cd_cv"], row["cd_cv_spread"], row["cd_surface"] = other_measures(run_dir)
+    for key in ("cd_cv", "cd_surface"):
+        row[key + "_error"] = (row[key] - ref["cd"][0]) / ref["cd"][0]
     return row
+
+
+def other_measures(run_dir):
+    """The drag by the two measures that do not go through the wall particles (doc/accuracy_studies.md,
+    "Three force measures on the same states"): the control-volume balance on the window's averaged
+    fields (mean over control_volume.py's three boxes, and their spread) and the true-surface
+    integral on the last state (force_measures.py, cd_surface); NaN where a run lacks their input
+    (a graded run's surface integral too: force_measures.py takes one spacing)."""
+    nan = float("nan")
+    try:
+        _, cds = balance(run_dir)
+        cv, spread = sum(cds) / len(cds), max(cds) - min(cds)
+    except (SystemExit, KeyError, OSError, ValueError):
+        cv, spread = nan, nan
+    try:
+        graded = "fluid_level1" in key_values(os.path.join(run_dir, "summary.txt"))
+        surface = nan if graded else measures(run_dir)["cd_surface"]
+    except (SystemExit, KeyError, OSError, ValueError, IndexError):
+        surface = nan
+    return cv, spread, surface
 
 
 def window_drift(run_dir, start, end):
@@ -90,6 +115,13 @@ def window_drift(run_dir, start, end):
         return float("nan")
     before, last = sums[0][0] / sums[0][1], sums[1][0] / sums[1][1]
     return (last - before) / last
+
+
+def measure_cell(value, error, spread=None):
+    if math.isnan(value):
+        return "-"
+    cell = f"{value:.3f} ({spread:.3f})" if spread is not None else f"{value:.3f}"
+    return cell + f" {100 * error:+.1f} %"
 
 
 def pareto(rows, key):
@@ -140,13 +172,15 @@ def observed_orders(done):
             if abs(b["dr"] / c["dr"] - ratio) > 1e-6 * ratio:
                 continue
             parts = []
-            for key, name in (("cd", "Cd"), ("lr", "Lr")):
+            for key, name in (("cd", "Cd"), ("cd_cv", "Cd (control volume)"), ("cd_surface", "Cd (surface)"), ("lr", "Lr")):
+                if any(math.isnan(r[key]) for r in (a, b, c)):
+                    continue
                 result = extrapolate(a[key], b[key], c[key], ratio)
                 if result is None:
                     parts.append(f"{name} - (differences change sign: not in the asymptotic range)")
                     continue
                 order, limit = result
-                reference = REFERENCE.get(case, {}).get(key, (None,))[0]
+                reference = REFERENCE.get(case, {}).get(key[:2], (None,))[0]
                 against = f", {100 * (limit - reference) / reference:+.1f} %" if reference else ""
                 parts.append(f"{name} {order:.1f} towards {limit:.4f}{against}")
             lines.append(f"- {case} {scheme}, D/{round(1 / a['dr'])}, D/{round(1 / b['dr'])}, D/{round(1 / c['dr'])}, "
@@ -161,16 +195,18 @@ def main():
     rows = [load(d) for d in dirs]
     done = [r for r in rows if r["ok"]]
     front_cd, front_lr = pareto(done, "cd_error"), pareto(done, "lr_error")
-    lines = ["| case | scheme | dr/D | start | particles | ranks | steps | wall time | ms/step | Cd | Cd window drift | Cd error | Lr | Lr error | Pareto (Cd / Lr) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | scheme | dr/D | start | particles | ranks | steps | wall time | ms/step | Cd | Cd window drift | Cd error | "
+             "Cd control volume (box spread) | Cd surface | Lr | Lr error | Pareto (Cd / Lr) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     table = io.StringIO()
     w = csv.writer(table)
     w.writerow(["case", "scheme", "dr", "start", "particles", "ranks", "steps", "wall_seconds", "own_wall_seconds",
-                "ms_per_step", "cd", "cd_window_drift", "cd_error", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
+                "ms_per_step", "cd", "cd_window_drift", "cd_error", "cd_control_volume", "cd_control_volume_spread",
+                "cd_surface", "lr", "lr_error", "pareto_cd", "pareto_lr", "status"])
     for r in sorted(rows, key=lambda r: (r["case"], r["scheme"], -r["dr"], r["start"])):
         if not r["ok"]:
-            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['start']} | - | - | - | - | - | - | - | - | - | - | {r['status']} |")
-            w.writerow([r["case"], r["scheme"], r["dr"], r["start"]] + [""] * 13 + [r["status"]])
+            lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['start']} | - | - | - | - | - | - | - | - | - | - | - | - | {r['status']} |")
+            w.writerow([r["case"], r["scheme"], r["dr"], r["start"]] + [""] * 16 + [r["status"]])
             continue
         mark = ("yes" if r["run"] in front_cd else "-") + " / " + ("yes" if r["run"] in front_lr else "-")
         wall = f"{r['wall'] / 60:.1f} min"
@@ -179,13 +215,19 @@ def main():
         lines.append(f"| {r['case']} | {r['scheme']} | {r['dr']:g} | {r['start']} | {r['particles']} | {r['ranks']} | "
                      f"{r['steps']} | {wall} | {1000 * r['own_wall'] / r['steps']:.1f} | {r['cd']:.3f} | "
                      f"{100 * r['cd_drift']:+.2f} % | {100 * r['cd_error']:+.1f} % | "
+                     f"{measure_cell(r['cd_cv'], r['cd_cv_error'], r['cd_cv_spread'])} | "
+                     f"{measure_cell(r['cd_surface'], r['cd_surface_error'])} | "
                      f"{r['lr']:.3f} | {100 * r['lr_error']:+.1f} % | {mark} |")
         w.writerow([r["case"], r["scheme"], r["dr"], r["start"], r["particles"], r["ranks"], r["steps"],
                     f"{r['wall']:.1f}", f"{r['own_wall']:.1f}", f"{1000 * r['own_wall'] / r['steps']:.2f}", f"{r['cd']:.5f}",
-                    f"{r['cd_drift']:.5f}", f"{r['cd_error']:.5f}", f"{r['lr']:.5f}",
+                    f"{r['cd_drift']:.5f}", f"{r['cd_error']:.5f}", f"{r['cd_cv']:.5f}", f"{r['cd_cv_spread']:.5f}",
+                    f"{r['cd_surface']:.5f}", f"{r['lr']:.5f}",
                     f"{r['lr_error']:.5f}", r["run"] in front_cd, r["run"] in front_lr, r["status"]])
-    md = "\n".join(lines) + "\n\nCd: mean over the averaging window (the steady window); window drift: its change from the " \
-         "window before, of the same length. Lr from the fields averaged over the same window. Start: the " \
+    md = "\n".join(lines) + "\n\nCd: the solver's pair sum (forces.csv), mean over the averaging window (the steady " \
+         "window); window drift: its change from the window before, of the same length. Cd control volume: the momentum " \
+         "balance on the fields averaged over that window (postproc/control_volume.py, mean of three boxes); Cd surface: " \
+         "the true-surface integral on the last state (postproc/force_measures.py, cd_surface); both with their error " \
+         "against the reference. Lr from the fields averaged over the same window. Start: the " \
          "Poiseuille profile, or the final state of the coarser run named (wall time: this run + the runs before it).\n\nReferences (finite volume, converged, external): " + "; ".join(
         f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"
     orders = observed_orders(done)

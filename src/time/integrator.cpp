@@ -400,8 +400,14 @@ void Integrator::choose_time_step() {
   double dt = std::min(params_.time.cfl * h / speed, params_.time.visc_coeff * h * h / nu_);
   if (state_.max_acceleration > 0) dt = std::min(dt, params_.time.force_coeff * std::sqrt(h / state_.max_acceleration));
   dt = std::min(dt, params_.time.dt_max);
+  // The steps end on t_end. The last two share what is left, so no step is shorter than half
+  // the stable one (Eq. 14): the pressure of Eq. 7 carries the divergence the step removes over
+  // dt, and a sliver of a step at the end would spike the last row's pressure drag.
   const double remaining = params_.time.t_end - state_.time;
-  if (remaining > 0 && remaining < dt * (1 + 1e-9)) dt = remaining;
+  if (remaining > 0 && remaining < dt * (1 + 1e-9))
+    dt = remaining;
+  else if (remaining > 0 && remaining < 2 * dt)
+    dt = 0.5 * remaining;
   dt_ = dt;
 }
 

@@ -104,3 +104,43 @@ TEST(TimeIntegration, MidpointRuleHasASmallerTimeError) {
   EXPECT_LT(midpoint.at_half_dt, 0.1 * euler.at_half_dt);
   EXPECT_GT(midpoint.order(), 0.5);
 }
+
+// The steps end on t_end, and the last two share what is left (Integrator::choose_time_step):
+// a run whose t_end lies a sliver (2 % of a step) past a step must not take a sliver of a step,
+// whose pressure (Eq. 7: the divergence removed over dt) would spike the drag of the last row.
+// The circle at D/10 from the Poiseuille start: 10 steps, then t_end just past the tenth.
+// Printed: two steps of 0.00564 (free step 0.01105), Cd 8.98 and 8.09 against 8.04 in the free
+// run (a halved step still raises the start-up's pressure drag by a tenth); with the sliver
+// step (0.00022) the last row's Cd was 65.6.
+TEST(TimeIntegration, LastStepsShareWhatIsLeftOfTheRun) {
+  const std::vector<std::string> keys = {"geometry.dr=0.1", "scheme.scheme=modern"};
+  std::vector<StepReport> free_steps;
+  {
+    Simulation sim(default_parameters(keys), MPI_COMM_WORLD);
+    for (int k = 0; k < 12; ++k) {
+      ASSERT_FALSE(sim.step());
+      free_steps.push_back(sim.last_step());
+    }
+  }
+  char t_end_key[64];
+  std::snprintf(t_end_key, sizeof t_end_key, "time.t_end=%.17g", free_steps[9].t + 0.02 * free_steps[10].dt);
+  std::vector<std::string> ending = keys;
+  ending.push_back(t_end_key);
+  const double t_end = default_parameters(ending).time.t_end;
+  Simulation sim(default_parameters(ending), MPI_COMM_WORLD);
+  std::vector<StepReport> steps;
+  while (sim.time() < t_end * (1 - 1e-12)) {
+    ASSERT_FALSE(sim.step());
+    steps.push_back(sim.last_step());
+    ASSERT_LT(steps.size(), 20u);
+  }
+  ASSERT_EQ(steps.size(), 11u);
+  EXPECT_NEAR(steps.back().t, t_end, 1e-12);
+  const StepReport &last = steps.back(), &before = steps[9];
+  const double free_dt = free_steps[9].dt, cd_before = free_steps[8].body_coefficients.x();
+  std::printf("last two steps %.5f and %.5f against the free step %.5f; Cd %.4f, %.4f (the free run's %.4f at step 9)\n",
+              before.dt, last.dt, free_dt, before.body_coefficients.x(), last.body_coefficients.x(), cd_before);
+  EXPECT_GT(std::min(before.dt, last.dt), 0.45 * free_dt);
+  EXPECT_NEAR(last.body_coefficients.x(), cd_before, 0.2 * std::fabs(cd_before));
+  EXPECT_NEAR(before.body_coefficients.x(), cd_before, 0.2 * std::fabs(cd_before));
+}
