@@ -54,6 +54,7 @@ add_library(isph_core STATIC
   src/boundary/walls.cpp
   src/forcing/flow_rate.cpp
   src/diagnostics/forces.cpp
+  src/diagnostics/surface_force.cpp
   src/diagnostics/steady_state.cpp
   src/diagnostics/health.cpp
   src/io/atomic_file.cpp

@@ -83,14 +83,18 @@ def other_measures(run_dir):
     """The drag by the two measures that do not go through the wall particles (doc/accuracy_studies.md,
     "Three force measures on the same states"): the control-volume balance on the window's averaged
     fields (mean over control_volume.py's three boxes, and their spread) and the true-surface
-    integral on the last state (force_measures.py, cd_surface); NaN where a run lacks their input
-    (a graded run's surface integral too: force_measures.py takes one spacing)."""
+    integral, the solver's window mean (forces.csv cd_surface) where the run has it, else
+    force_measures.py's cd_surface on the last state; NaN where a run lacks their input (a graded
+    run without the solver's column too: force_measures.py takes one spacing)."""
     nan = float("nan")
     try:
         _, cds = balance(run_dir)
         cv, spread = sum(cds) / len(cds), max(cds) - min(cds)
     except (SystemExit, KeyError, OSError, ValueError):
         cv, spread = nan, nan
+    stats = key_values(os.path.join(run_dir, "force_stats.txt"))
+    if "cd_surface_mean" in stats:  # the solver's own, over the window
+        return cv, spread, float(stats["cd_surface_mean"])
     try:
         graded = "fluid_level1" in key_values(os.path.join(run_dir, "summary.txt"))
         surface = nan if graded else measures(run_dir)["cd_surface"]
@@ -226,7 +230,7 @@ def main():
     md = "\n".join(lines) + "\n\nCd: the solver's pair sum (forces.csv), mean over the averaging window (the steady " \
          "window); window drift: its change from the window before, of the same length. Cd control volume: the momentum " \
          "balance on the fields averaged over that window (postproc/control_volume.py, mean of three boxes); Cd surface: " \
-         "the true-surface integral on the last state (postproc/force_measures.py, cd_surface); both with their error " \
+         "the true-surface integral (the window mean of forces.csv cd_surface, or postproc/force_measures.py's cd_surface on the last state for runs without that column); both with their error " \
          "against the reference. Lr from the fields averaged over the same window. Start: the " \
          "Poiseuille profile, or the final state of the coarser run named (wall time: this run + the runs before it).\n\nReferences (finite volume, converged, external): " + "; ".join(
         f"{c}: Cd {v['cd'][0]} +- {v['cd'][1]}, Lr {v['lr'][0]} +- {v['lr'][1]}" for c, v in REFERENCE.items()) + "\n"

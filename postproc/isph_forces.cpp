@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
     out << std::setprecision(8);
     out << "transient_end = " << transient << "\ntransient_from = " << transient_from
         << "\nwindow_start = " << transient << "\nwindow_end = " << t_end;
-    for (const char* name : {"cd", "cl", "cd_p", "cd_v", "cl_p", "cl_v"}) {
+    for (const char* name : {"cd", "cl", "cd_p", "cd_v", "cl_p", "cl_v", "cd_surface", "cl_surface"}) {
+      if (!forces.columns.count(name)) continue;  // the true-surface force: runs with a body, from its build on
       const WindowStats s = window_stats(t, forces.at(name), transient, t_end);
       out << "\n" << name << "_mean = " << s.mean << "\n" << name << "_rms = " << s.rms << "\n"
           << name << "_peak_to_peak = " << s.peak_to_peak;

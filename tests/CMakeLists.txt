@@ -10,6 +10,7 @@ add_executable(isph_tests
   unit/test_sampler.cpp
   unit/test_postproc.cpp
   unit/test_shifting.cpp
+  unit/test_surface_force.cpp
   unit/test_quality.cpp
   unit/test_gradient_correction.cpp
   unit/test_displaced_divergence.cpp

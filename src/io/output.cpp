@@ -22,7 +22,8 @@ std::string snapshot_name(std::int64_t index) {
 }  // namespace
 
 RunOutput::RunOutput(const Parameters& params, bool writer, const Continuation& from)
-    : dir_(params.output.directory), writer_(writer), budget_(params.output.momentum_budget) {
+    : dir_(params.output.directory), writer_(writer), budget_(params.output.momentum_budget),
+      surface_(params.geometry.body != BodyShape::none) {
   if (!writer_) return;
   const bool in_place = continues_in_place(params);
   std::error_code ec;
@@ -31,6 +32,7 @@ RunOutput::RunOutput(const Parameters& params, bool writer, const Continuation& 
   std::string forces_header =
       "step,t,dt,cd,cl,cd_p,cd_v,cl_p,cl_v,body_force,bulk_velocity,max_speed,"
       "ppe_iterations,ppe_residual,wall_seconds";
+  if (surface_) forces_header += ",cd_surface,cl_surface,cd_surface_v,cl_surface_v";
   if (budget_) forces_header += ",drive_x,body_x,plates_x,budget_residual";
   std::string quality_header;
   if (params.output.quality_interval > 0)
@@ -129,6 +131,7 @@ void RunOutput::force_row(const ForceRow& r) {
           << ',' << r.cd_v << ',' << r.cl_p << ',' << r.cl_v << ',' << r.body_force << ','
           << r.bulk_velocity << ',' << r.max_speed << ',' << r.ppe_iterations << ','
           << r.ppe_residual << ',' << r.wall_seconds;
+  if (surface_) forces_ << ',' << r.cd_surface << ',' << r.cl_surface << ',' << r.cd_surface_v << ',' << r.cl_surface_v;
   if (budget_)
     forces_ << ',' << r.drive_x << ',' << r.body_x << ',' << r.plates_x << ',' << r.budget_residual;
   forces_ << '\n';

@@ -26,6 +26,7 @@ struct ForceRow {
   double t, dt, cd, cl, cd_p, cd_v, cl_p, cl_v, body_force, bulk_velocity, max_speed;
   int ppe_iterations;
   double ppe_residual, wall_seconds;
+  double cd_surface, cl_surface, cd_surface_v, cl_surface_v;  // only with a body
   double drive_x, body_x, plates_x, budget_residual;  // only with output.momentum_budget
 };
 
@@ -73,6 +74,7 @@ private:
   FileDescription about_;  // what every HDF5 file of the run says of itself
   bool writer_;
   bool budget_;
+  bool surface_;  // the run has a body: forces.csv carries the true-surface force too
   std::ofstream forces_, quality_;
   struct SnapshotEntry {
     std::string file;

@@ -32,6 +32,17 @@ public:
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
       if (s.kind[a] != Kind::fluid) continue;
+      // A shift is a small fraction of a spacing. Two particles that have closed to a sliver
+      // of one (on the exact stagnation line of an unperturbed lattice, where symmetry leaves
+      // them no way aside) would get a shift of the law's 1 / r^2 size and be thrown through
+      // a wall: it is capped at a fifth of the particle's spacing, which still parts them over
+      // a few steps and which the shipped cases' shifts stay below.
+      const double limit = max_shift_over_spacing * std::sqrt(s.volume[a]);
+      const double length = std::hypot(shift_x_[a], shift_y_[a]);
+      if (length > limit) {
+        shift_x_[a] *= limit / length;
+        shift_y_[a] *= limit / length;
+      }
       double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
@@ -53,6 +64,8 @@ public:
       s.v[a] = velocity_y_[a];
     }
   }
+
+  static constexpr double max_shift_over_spacing = 0.2;
 
 protected:
   /// Fills shift_x_, shift_y_ for the fluid rows of `list` (positions as moved this step).

@@ -79,6 +79,7 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
       channel_area_(params.geometry.channel_height * params.domain_length()),
       start_velocity_weight_(position_update_weight(params.scheme.position_update)),
       divergence_shift_(divergence_shift(params.scheme.divergence_positions)) {
+  if (channel_.body) surface_force_.emplace(params.geometry.body, params.geometry.diameter);
   flow_control_.set_ramp_time(params.time.ramp_time);
   for (std::size_t a = 0; a < particles_.size(); ++a)
     if (particles_.kind[a] == Kind::fluid) fluid_mass_ += particles_.mass[a];
@@ -400,14 +401,15 @@ void Integrator::choose_time_step() {
   double dt = std::min(params_.time.cfl * h / speed, params_.time.visc_coeff * h * h / nu_);
   if (state_.max_acceleration > 0) dt = std::min(dt, params_.time.force_coeff * std::sqrt(h / state_.max_acceleration));
   dt = std::min(dt, params_.time.dt_max);
-  // The steps end on t_end. The last two share what is left, so no step is shorter than half
-  // the stable one (Eq. 14): the pressure of Eq. 7 carries the divergence the step removes over
-  // dt, and a sliver of a step at the end would spike the last row's pressure drag.
+  // The steps end on t_end. Over the last steps_to_end_smoothing stable steps the step is the
+  // remaining time over a whole number of steps, so dt changes once by at most 1 / that number
+  // and then holds (Eq. 14's limits still met): the pressure of Eq. 7 carries the divergence a
+  // step removes over dt, so a step much shorter than the one before (a sliver left at t_end)
+  // would spike that step's pressure drag (TimeIntegration.LastStepsEndTheRunWithoutAJumpInDt).
+  constexpr double steps_to_end_smoothing = 100;
   const double remaining = params_.time.t_end - state_.time;
-  if (remaining > 0 && remaining < dt * (1 + 1e-9))
-    dt = remaining;
-  else if (remaining > 0 && remaining < 2 * dt)
-    dt = 0.5 * remaining;
+  if (remaining > 0 && remaining < steps_to_end_smoothing * dt)
+    dt = remaining / std::ceil(remaining / dt * (1 - 1e-9));
   dt_ = dt;
 }
 
@@ -552,13 +554,19 @@ WallForce Integrator::level_free_body_force() const {
 
 void Integrator::measure_forces() {
   ScopedStage timer(times_, Stage::operators);
-  report_.body = report_.plates = report_.body_coefficients = {};
+  report_.body = report_.plates = report_.body_coefficients = report_.surface_coefficients = {};
   report_.drive_x = state_.body_force * fluid_mass_;
   if (channel_.body) {
     const WallForce f = level_free_body_force();
     const double c = 2.0 / (density_ * params_.physics.bulk_velocity * params_.physics.bulk_velocity *
                             params_.geometry.diameter);
     report_.body_coefficients = {c * f.pressure_x, c * f.pressure_y, c * f.viscous_x, c * f.viscous_y};
+    // The fluid near the body is at the finest level, so its smoothing length is the smallest.
+    const auto [x_first, x_last] = decomposition_.slab(decomposition_.rank());
+    const WallForce s = summed_over_ranks(
+        decomposition_, surface_force_->measure(particles_, decomposition_.owned(), viscous_u(), viscous_v(),
+                                                density_ * nu_, kernel_, h_min_, x_first, x_last, comm_));
+    report_.surface_coefficients = {c * s.pressure_x, c * s.pressure_y, c * s.viscous_x, c * s.viscous_y};
   }
   if (params_.output.momentum_budget) {
     if (channel_.body)

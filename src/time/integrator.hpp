@@ -15,6 +15,7 @@
 
 #include "boundary/walls.hpp"
 #include "diagnostics/forces.hpp"
+#include "diagnostics/surface_force.hpp"
 #include "forcing/flow_rate.hpp"
 #include "geometry/channel.hpp"
 #include "input/parameters.hpp"
@@ -62,6 +63,7 @@ struct StepReport {
   double t = 0, dt = 0;
   WallForce body, plates;        // integrator's pair forces (pressure level as solved)
   WallForce body_coefficients;   // Cd / Cl parts: level-free pressure, 2 F / (rho U0^2 D)
+  WallForce surface_coefficients;  // the same by the true-surface integral (diagnostics/surface_force.hpp)
   double body_force = 0;         // F_e [length/time^2]
   double bulk_velocity = 0;      // U_b = Q/H after the step
   double max_speed = 0;
@@ -167,7 +169,8 @@ private:
   // that the body feels (studies/resampling_pulse: the graded Re = 20 circle's largest Cd jump
   // 0.34 plain, 0.041 projected).
   void project_resampled_velocity();
-  void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12)
+  void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12),
+                            // and on the body by the true-surface integral
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
   void measure_quality();   // kernel-sum spread, spacing, div u^(n+1) (Eq. 11) when due
   void move_particles();    // Eq. 9 (or its trapezoidal form), periodic wrap in x
@@ -194,6 +197,7 @@ private:
   std::vector<std::int64_t> resampled_ids_;  // the last adaptation's new particles (all ranks), sorted
   Channel channel_;
   ParticleStore& particles_;
+  std::optional<SurfaceForce> surface_force_;  // with a body
   double h_min_, h_max_;  // smallest and largest smoothing length over all ranks [length]
   DomainDecomposition decomposition_;
   std::size_t global_counts_[3] = {0, 0, 0};  // by Kind

@@ -217,7 +217,9 @@ int Simulation::run_into(RunOutput& out) {
       ScopedStage timer(times, Stage::io);
       ForceRow row{step_count(), time(), r.dt, c.x(), c.y(), c.pressure_x, c.viscous_x, c.pressure_y,
                    c.viscous_y, r.body_force, r.bulk_velocity, r.max_speed, r.ppe.iterations,
-                   r.ppe.relative_residual, schedule_.wall_seconds + elapsed, 0, 0, 0, 0};
+                   r.ppe.relative_residual, schedule_.wall_seconds + elapsed,
+                   r.surface_coefficients.x(), r.surface_coefficients.y(), r.surface_coefficients.viscous_x,
+                   r.surface_coefficients.viscous_y, 0, 0, 0, 0};
       if (params_.output.momentum_budget) {
         row.drive_x = r.drive_x;
         row.body_x = r.body.x();

@@ -38,7 +38,7 @@ compare() {  # reference_dir other_dir label: counts and per-row forces against 
     a=$(grep "^$key = " "$ref/summary.txt"); b=$(grep "^$key = " "$other/summary.txt")
     [ "$a" = "$b" ] || { echo "FAIL: $label: '$b', 1 rank: '$a'"; fail=1; }
   done
-  # Per row, against 1 rank: Cd, Cl and the momentum budget (body and plate forces over the
+  # Per row, against 1 rank: Cd (by the pair sum and by the surface integral), Cl and the momentum budget (body and plate forces over the
   # drive, and its residual) to 1e-5 of Cd or of the drive, bulk velocity to 1e-9. The solver
   # tolerance is set to 1e-6 here: the ranks' partial sums and hypre's parallel coarsening
   # change the solution only at that level (measured below 1e-6 over 40 steps).
@@ -47,6 +47,12 @@ compare() {  # reference_dir other_dir label: counts and per-row forces against 
     NR == 1 { n = NF / 2; for (i = 1; i <= n; i++) col[$i] = i; next }
     { cd = abs($col["cd"]); drive = abs($col["drive_x"])
       d[1] = abs($col["cd"] - $(n + col["cd"])) / cd
+      if ("cd_surface" in col) {  # the true-surface force: its points are shared out by slab
+        s = abs($col["cd_surface"] - $(n + col["cd_surface"])) / cd
+        if (s > d[1]) d[1] = s
+        s = abs($col["cl_surface"] - $(n + col["cl_surface"])) / cd
+        if (s > d[1]) d[1] = s
+      }
       d[2] = abs($col["cl"] - $(n + col["cl"])) / cd
       d[3] = abs($col["bulk_velocity"] - $(n + col["bulk_velocity"]))
       d[4] = ("body_x" in col) ? abs($col["body_x"] - $(n + col["body_x"])) / drive : 0

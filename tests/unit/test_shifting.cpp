@@ -81,6 +81,30 @@ TEST_P(Laws, MakesAPerturbedDistributionMoreUniform) {
   for (std::size_t a = 0; a < L.size(); ++a) EXPECT_NEAR(s.u[a], 1.0, 1e-12);
 }
 
+// Two particles closed to a fiftieth of a spacing along a lattice row (as on the exact
+// stagnation line of an unperturbed start, where symmetry leaves them no way aside): the law's
+// 1 / r^2 shift would be many spacings; the cap holds it to a fifth of one, and it parts them.
+TEST_P(Laws, ShiftOfParticlesThatNearlyTouchIsCapped) {
+  PeriodicLattice L(30, 1.3);
+  auto& s = L.particles;
+  for (double& u : s.u) u = 1.0;
+  const std::size_t a = 15 * 30 + 15, b = a + 1;  // neighbours along x
+  s.x[a] = s.x[b] - 0.02 * L.dr;
+  ScaledKernel<QuinticSpline> k{L.h};
+  CellList cells(L.box, k.radius());
+  cells.bin(s.x, s.y);
+  build_neighbour_list(cells, L.box, s.x, s.y, s.h, QuinticSpline::support, L.list);
+  fill_kernel_gradients(k, s.h, L.list);
+  const auto x0 = s.x, y0 = s.y;
+  law(GetParam(), L)->shift(L.list, L.box, 1.0, 0.5 * L.h, s);
+  double largest = 0;
+  for (std::size_t c = 0; c < L.size(); ++c)
+    largest = std::max(largest, std::hypot(L.box.wrap_dx(s.x[c] - x0[c]), s.y[c] - y0[c]));
+  EXPECT_LE(largest, 0.2 * L.dr * (1 + 1e-12));
+  EXPECT_GT(largest, 0.01 * L.dr);  // they are moved apart, not left
+  EXPECT_GT(L.box.wrap_dx(s.x[b] - s.x[a]), 0.02 * L.dr);
+}
+
 TEST(Shifting, NoneLeavesParticlesAlone) {
   PeriodicLattice L(20, 1.3);
   L.particles.x[5] += 0.3 * L.dr;

@@ -105,42 +105,48 @@ TEST(TimeIntegration, MidpointRuleHasASmallerTimeError) {
   EXPECT_GT(midpoint.order(), 0.5);
 }
 
-// The steps end on t_end, and the last two share what is left (Integrator::choose_time_step):
-// a run whose t_end lies a sliver (2 % of a step) past a step must not take a sliver of a step,
-// whose pressure (Eq. 7: the divergence removed over dt) would spike the drag of the last row.
-// The circle at D/10 from the Poiseuille start: 10 steps, then t_end just past the tenth.
-// Printed: two steps of 0.00564 (free step 0.01105), Cd 8.98 and 8.09 against 8.04 in the free
-// run (a halved step still raises the start-up's pressure drag by a tenth); with the sliver
-// step (0.00022) the last row's Cd was 65.6.
-TEST(TimeIntegration, LastStepsShareWhatIsLeftOfTheRun) {
-  const std::vector<std::string> keys = {"geometry.dr=0.1", "scheme.scheme=modern"};
+// The steps end on t_end without a jump in dt (Integrator::choose_time_step): the pressure of
+// Eq. 7 carries the divergence a step removes over dt, so a step much shorter than the one
+// before, a sliver left at t_end, spikes that step's pressure drag. The circle at D/10 from the
+// Poiseuille start at a fixed step (time.dt_max below Eq. 14's limits): a free run of 30 steps,
+// then a run whose t_end lies half a step past the free run's 25th step. It must take 26 equal
+// steps (not 25 and a half one), and its last Cd must be the free run's at that time (its rows
+// interpolated) to 1 %.
+TEST(TimeIntegration, LastStepsEndTheRunWithoutAJumpInDt) {
+  const double dt = 0.005;
+  const std::vector<std::string> keys = {"geometry.dr=0.1", "scheme.scheme=modern", "time.dt_max=0.005"};
   std::vector<StepReport> free_steps;
   {
     Simulation sim(default_parameters(keys), MPI_COMM_WORLD);
-    for (int k = 0; k < 12; ++k) {
-      ASSERT_FALSE(sim.step());
+    for (int k = 0; k < 30; ++k) {
+      if (auto problem = sim.step()) FAIL() << *problem;
       free_steps.push_back(sim.last_step());
+      ASSERT_NEAR(free_steps.back().dt, dt, 1e-15);
     }
   }
-  char t_end_key[64];
-  std::snprintf(t_end_key, sizeof t_end_key, "time.t_end=%.17g", free_steps[9].t + 0.02 * free_steps[10].dt);
-  std::vector<std::string> ending = keys;
-  ending.push_back(t_end_key);
-  const double t_end = default_parameters(ending).time.t_end;
-  Simulation sim(default_parameters(ending), MPI_COMM_WORLD);
+  auto run_to = [&](double t_end, std::vector<StepReport>& steps) {
+    char t_end_key[64];
+    std::snprintf(t_end_key, sizeof t_end_key, "time.t_end=%.17g", t_end);
+    std::vector<std::string> ending = keys;
+    ending.push_back(t_end_key);
+    Simulation sim(default_parameters(ending), MPI_COMM_WORLD);
+    while (sim.time() < t_end * (1 - 1e-12)) {
+      if (auto problem = sim.step()) FAIL() << *problem;
+      steps.push_back(sim.last_step());
+      ASSERT_LT(steps.size(), 40u);
+    }
+  };
+  const double t_end = free_steps[24].t + 0.5 * dt;
   std::vector<StepReport> steps;
-  while (sim.time() < t_end * (1 - 1e-12)) {
-    ASSERT_FALSE(sim.step());
-    steps.push_back(sim.last_step());
-    ASSERT_LT(steps.size(), 20u);
-  }
-  ASSERT_EQ(steps.size(), 11u);
+  run_to(t_end, steps);
+  ASSERT_EQ(steps.size(), 26u);
   EXPECT_NEAR(steps.back().t, t_end, 1e-12);
-  const StepReport &last = steps.back(), &before = steps[9];
-  const double free_dt = free_steps[9].dt, cd_before = free_steps[8].body_coefficients.x();
-  std::printf("last two steps %.5f and %.5f against the free step %.5f; Cd %.4f, %.4f (the free run's %.4f at step 9)\n",
-              before.dt, last.dt, free_dt, before.body_coefficients.x(), last.body_coefficients.x(), cd_before);
-  EXPECT_GT(std::min(before.dt, last.dt), 0.45 * free_dt);
-  EXPECT_NEAR(last.body_coefficients.x(), cd_before, 0.2 * std::fabs(cd_before));
-  EXPECT_NEAR(before.body_coefficients.x(), cd_before, 0.2 * std::fabs(cd_before));
+  for (const StepReport& r : steps) EXPECT_NEAR(r.dt, t_end / 26, 1e-12 * dt);
+  // The free run's Cd at t_end, between its rows 25 and 26.
+  const StepReport &a = free_steps[24], &b = free_steps[25];
+  const double free_cd = 0.5 * (a.body_coefficients.x() + b.body_coefficients.x());
+  std::printf("26 steps of %.6f to t_end; last Cd %.4f, the free run's there %.4f (rows %.4f, %.4f)\n",
+              steps.back().dt, steps.back().body_coefficients.x(), free_cd, a.body_coefficients.x(),
+              b.body_coefficients.x());
+  EXPECT_NEAR(steps.back().body_coefficients.x(), free_cd, 0.01 * std::fabs(free_cd));
 }
