@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The short stress suite (run/stress --quick) on the modern scheme: every run ends either at its step count or with a
 # detected and reported blow-up (never another exit), time steps up to CFL 0.3 and a start
-# perturbed by 0.2 dr run, CFL 0.8 is caught as a blow-up, and every run logs quality.csv.
+# perturbed by 0.2 dr run, the larger ones run or are caught as a blow-up (with the shifts
+# capped, doc/stability.md, the modern scheme runs CFL 0.8 too), and every run logs quality.csv.
 # Then the long run's quick version (run/stress --quick --long): stopped by --wall-limit after
 # its first step, continued by the same command to its end, and its table of windows written.
 # Usage: stress_quick.sh BUILD_DIR SOURCE_DIR
@@ -19,8 +20,11 @@ table="$work/stress.md"
 for run in cfl_0.1 cfl_0.2 cfl_0.3 noise_0.2dr square_re20 square_re1000; do
   grep -q "^| $run | .* | ran | " "$table" || { echo "FAIL: $run did not run its steps"; grep "^| $run " "$table"; fail=1; }
 done
-grep -q "^| cfl_0.8 | .* | blow-up detected in step [0-9]*: " "$table" ||
-  { echo "FAIL: CFL 0.8 not reported as a blow-up"; grep "^| cfl_0.8 " "$table"; fail=1; }
+# Past CFL 0.3 a run either keeps going or is caught: each outcome is one of the two, named.
+for run in cfl_0.35 cfl_0.4 cfl_0.6 cfl_0.8; do
+  grep -Eq "^\| $run \| .* \| (ran|blow-up detected in step [0-9]*: [a-z].*) \| " "$table" ||
+    { echo "FAIL: $run neither ran nor was reported as a blow-up"; grep "^| $run " "$table"; fail=1; }
+done
 for dir in "$work"/*/; do
   [ -s "$dir/quality.csv" ] || { echo "FAIL: no quality.csv in $dir"; fail=1; }
 done
