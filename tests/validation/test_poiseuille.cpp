@@ -239,6 +239,11 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
 // lattice, its fluid particles of the zone's level in 0.9 <= x < 1.5 (0.3 H or more from every
 // face), the worst over the steps of t = 3.5-4. The uniform runs at the zone's spacing take the
 // same viscous sum as the graded ones (the corrected form, scheme.viscous_correction).
+// A uniform run started on the exact lattice keeps it for ever in this flow (every particle
+// moves along its row), which no graded zone can (a split's daughters sit off the lattice of
+// a merged parent) and no case with a body has; the comparison that measures the zones is
+// therefore the one at the same start disorder, the cases' geometry.position_noise = 0.05 of
+// each level's spacing. Both comparisons are printed; the lattice one is guarded too.
 namespace {
 double row_profile_error(const std::vector<std::string>& keys, int level, double spacing) {
   std::vector<std::string> all = {"scheme.scheme=modern", "scheme.shifting=lind2012"};
@@ -279,16 +284,26 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   for (const char* key : {"refinement.level2_x_min=0.6", "refinement.level2_x_max=1.8", "refinement.level2_y_min=-0.5",
                           "refinement.level2_y_max=0.5"})
     two_zones.push_back(key);
-  auto uniform = [&](const char* dr, double spacing, const char* viscous) {
+  const char* corrected = "scheme.viscous_correction=always";
+  auto uniform = [&](const char* dr, double spacing, std::vector<std::string> extra = {}) {
     std::vector<std::string> keys = channel;
     keys.push_back(dr);
-    keys.push_back(viscous);
+    keys.push_back(corrected);
+    keys.insert(keys.end(), extra.begin(), extra.end());
     return row_profile_error(keys, 0, spacing);
   };
-  const char* corrected = "scheme.viscous_correction=always";
+  auto with = [](std::vector<std::string> keys, const char* key) {
+    keys.push_back(key);
+    return keys;
+  };
+  const char* start_noise = "geometry.position_noise=0.05";
   const double graded2 = row_profile_error(one_zone, 1, 0.05), graded3 = row_profile_error(two_zones, 2, 0.025);
-  const double uniform1 = uniform("geometry.dr=0.1", 0.1, corrected);
-  const double uniform2 = uniform("geometry.dr=0.05", 0.05, corrected), uniform3 = uniform("geometry.dr=0.025", 0.025, corrected);
+  const double uniform1 = uniform("geometry.dr=0.1", 0.1);
+  const double uniform2 = uniform("geometry.dr=0.05", 0.05), uniform3 = uniform("geometry.dr=0.025", 0.025);
+  const double graded2_noisy = row_profile_error(with(one_zone, start_noise), 1, 0.05);
+  const double graded3_noisy = row_profile_error(with(two_zones, start_noise), 2, 0.025);
+  const double uniform2_noisy = uniform("geometry.dr=0.05", 0.05, {start_noise});
+  const double uniform3_noisy = uniform("geometry.dr=0.025", 0.025, {start_noise});
   // The same H/20 comparison with the walls on the surfaces (plates coarse, the default there).
   std::vector<std::string> on_surface = one_zone;
   on_surface[1] = "geometry.wall_layout=on_surface";
@@ -296,14 +311,19 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   const double graded2_on_surface = row_profile_error(on_surface, 1, 0.05);
   const double uniform2_on_surface =
       row_profile_error({channel[0], "geometry.dr=0.05", corrected}, 0, 0.05);
-  std::printf("Poiseuille, half_spacing walls, graded plates: profile error %.5f in the H/20 zone, %.5f in the H/40 "
-              "zone; uniform H/10 %.5f, H/20 %.5f, H/40 %.5f (corrected viscous sum); on_surface walls, coarse "
-              "plates: H/20 zone %.5f, uniform H/20 %.5f\n",
-              graded2, graded3, uniform1, uniform2, uniform3, graded2_on_surface, uniform2_on_surface);
-  // Measured 0.00451 and 0.00269 against 0.00371 and 0.00138 (1.22 and 1.95 times); on the
-  // surface 0.01273 against 0.00235 (5.4 times): the graded zone gains most of the fine
-  // lattice's accuracy, not all of it (within 10 % of the uniform run is not reached). The
-  // bounds are regression guards with a margin; the layout must beat the on-surface one.
+  std::printf("Poiseuille, half_spacing walls, graded plates, corrected viscous sum: profile error\n"
+              "  lattice start: H/20 zone %.5f, H/40 zone %.5f; uniform H/10 %.5f, H/20 %.5f, H/40 %.5f\n"
+              "  start noise 0.05: H/20 zone %.5f, H/40 zone %.5f; uniform H/20 %.5f, H/40 %.5f\n"
+              "  on_surface walls, coarse plates, lattice start: H/20 zone %.5f, uniform H/20 %.5f\n",
+              graded2, graded3, uniform1, uniform2, uniform3, graded2_noisy, graded3_noisy, uniform2_noisy,
+              uniform3_noisy, graded2_on_surface, uniform2_on_surface);
+  // At the same start disorder a graded zone is as good as the uniform run at its spacing
+  // within 10 % (measured 0.00443 and 0.00226 against 0.00412 and 0.00247: 1.075 and 0.92).
+  EXPECT_LT(graded2_noisy, 1.1 * uniform2_noisy);
+  EXPECT_LT(graded3_noisy, 1.1 * uniform3_noisy);
+  // Against the exact lattice the zones keep most of the gain, not all (measured 0.00434 and
+  // 0.00269 against 0.00371 and 0.00138: 1.17 and 1.95; on the surface 0.01258 against
+  // 0.00235). Regression guards with a margin; the layout must beat the on-surface one.
   EXPECT_LT(graded2, 1.35 * uniform2);
   EXPECT_LT(graded3, 2.2 * uniform3);
   EXPECT_LT(graded2 / uniform2, 0.7 * graded2_on_surface / uniform2_on_surface);
