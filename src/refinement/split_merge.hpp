@@ -11,7 +11,8 @@
 // cancel) and the centroid are kept exactly (the quarters are exact in binary). The pattern makes the daughters of neighbouring
 // parents a regular lattice of spacing dr_(l+1), so the h ratio 1/2 is the level's; unlike
 // Vacondio et al. we do not tune the h ratio, because the daughters must meet the particles of
-// the finer zone at that zone's h.
+// the finer zone at that zone's h (Refinement.SplitPatternFillsAZoneWithItsOwnLattice measures
+// the choice: the density error of a zone of split parents, against the isolated split's).
 //
 // Merge (the inverse, as in Hu et al. 2019): four fluid particles of level l that have left
 // zone l by more than one spacing dr_(l-1) (RefinementZones::coarsening_level) become one particle of level l - 1 with their summed mass and volume

@@ -264,6 +264,144 @@ TEST(Refinement, DaughtersTakeTheLinearVelocityFieldAtTheirPlaces) {
   EXPECT_NEAR(std::fabs(plain.u[1] - u_of(plain.x[1], plain.y[1])), 2 * 0.025 + 0.5 * 0.025, 1e-12);  // at (+dr/4, -dr/4)
 }
 
+// The daughters' pattern and h ratio, measured. Vacondio et al. (2013) choose theirs by the
+// error a split leaves in the density of the isolated parent, E_iso = int (W_P - sum_d W_d / 4)^2
+// / int W_P^2 (mass-weighted kernels, W_d with alpha h_P, daughters at distance delta from the
+// parent on the diagonals). That measure is zero for daughters on the parent with its h, and it
+// cannot see that a zone is filled by splitting every parent of a lattice. The measure here is
+// the same error over a doubly periodic lattice of parents all split, E_zone = int (rho_parents
+// - rho_daughters)^2 / int rho_parents^2, for the shipped split (split_particles itself), the
+// pattern that minimises E_iso at the zone's h ratio 1/2, and one at Vacondio et al.'s h ratio
+// 0.9 (daughters that would meet the zone's own particles, of h_P / 2, at 1.8 times their h).
+namespace {
+using QuinticW = ScaledKernel<QuinticSpline>;
+// The density sum_b m_b W(x - x_b, h_b) at (x, y) over the particles of `s`, periodic in a unit square.
+double periodic_density(const ParticleStore& s, double x, double y) {
+  double rho = 0;
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    double dx = x - s.x[b], dy = y - s.y[b];
+    dx -= std::round(dx);
+    dy -= std::round(dy);
+    rho += s.mass[b] * QuinticW{s.h[b]}.W(std::hypot(dx, dy));
+  }
+  return rho;
+}
+double zone_error(const ParticleStore& parents, const ParticleStore& daughters) {
+  const int m = 160;  // quadrature points per side: 16 per parent spacing
+  double difference = 0, norm = 0;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      const double x = (i + 0.5) / m, y = (j + 0.5) / m - 0.5;
+      const double coarse = periodic_density(parents, x, y), fine = periodic_density(daughters, x, y);
+      difference += (coarse - fine) * (coarse - fine);
+      norm += coarse * coarse;
+    }
+  return difference / norm;
+}
+// The closest pair of particles of `s`, periodic in a unit square.
+double closest_pair(const ParticleStore& s) {
+  double closest = 1e300;
+  for (std::size_t a = 0; a < s.size(); ++a)
+    for (std::size_t b = a + 1; b < s.size(); ++b) {
+      double dx = s.x[a] - s.x[b], dy = s.y[a] - s.y[b];
+      dx -= std::round(dx);
+      dy -= std::round(dy);
+      closest = std::min(closest, std::hypot(dx, dy));
+    }
+  return closest;
+}
+double isolated_error(double delta_over_h, double alpha) {
+  const QuinticW parent{1.0}, daughter{alpha};
+  const int m = 240;
+  const double half_width = 3.2, cell = 2 * half_width / m, d = delta_over_h / std::sqrt(2.0);
+  double difference = 0, norm = 0;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      const double x = -half_width + (i + 0.5) * cell, y = -half_width + (j + 0.5) * cell;
+      const double wp = parent.W(std::hypot(x, y));
+      double wd = 0;
+      for (double sx : {-1.0, 1.0})
+        for (double sy : {-1.0, 1.0}) wd += 0.25 * daughter.W(std::hypot(x - sx * d, y - sy * d));
+      difference += (wp - wd) * (wp - wd);
+      norm += wp * wp;
+    }
+  return difference / norm;
+}
+// The lattice's parents split by hand: daughters at +-delta / sqrt 2 on both axes, h = alpha h_P.
+ParticleStore split_by_pattern(const ParticleStore& parents, double delta, double alpha) {
+  ParticleStore s;
+  const double d = delta / std::sqrt(2.0);
+  for (std::size_t a = 0; a < parents.size(); ++a)
+    for (double sx : {-1.0, 1.0})
+      for (double sy : {-1.0, 1.0}) {
+        s.push_back(parents.x[a] + sx * d, parents.y[a] + sy * d, Kind::fluid, Wall::none, -1, 0, 0);
+        s.mass.back() = 0.25 * parents.mass[a];
+        s.h.back() = alpha * parents.h[a];
+      }
+  return s;
+}
+}  // namespace
+
+TEST(Refinement, SplitPatternFillsAZoneWithItsOwnLattice) {
+  const Parameters p = default_parameters({"scheme.shifting=lind2012", "refinement.levels=1",
+                                           "refinement.level1_x_min=-2", "refinement.level1_x_max=6",
+                                           "refinement.level1_y_min=-2.5", "refinement.level1_y_max=2.5"});
+  const RefinementZones zones(p);
+  ParticleStore parents;  // 10 x 10 level-0 particles (dr = 0.1) filling the unit square [0, 1) x [-0.5, 0.5)
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i) {
+      parents.push_back(0.05 + 0.1 * i, -0.45 + 0.1 * j, Kind::fluid, Wall::none, -1, 0, 0);
+      zones.set_resolution(parents, parents.size() - 1, 1.0);
+    }
+  ParticleStore shipped = parents;
+  ASSERT_EQ(split_particles(shipped, zones, 1.0, 100), 100);
+  const double h_p = zones.smoothing_length(0), dr = zones.spacing(0);
+  for (std::size_t a = 0; a < shipped.size(); ++a) {  // the daughters are the zone's lattice, at its h
+    EXPECT_NEAR(std::remainder(shipped.x[a] - 0.025, 0.05), 0.0, 1e-14);
+    EXPECT_NEAR(std::remainder(shipped.y[a] - 0.025, 0.05), 0.0, 1e-14);
+    EXPECT_DOUBLE_EQ(shipped.h[a], zones.smoothing_length(1));
+  }
+  const double shipped_delta = std::sqrt(2.0) * dr / 4;
+  // The isolated measure's best distance at each h ratio (a scan in steps of 0.05 h_P).
+  auto best_delta = [](double alpha) {
+    double best = 0, error = 1e300;
+    for (int k = 0; k <= 16; ++k)
+      if (const double e = isolated_error(0.05 * k, alpha); e < error) error = e, best = 0.05 * k;
+    return best;
+  };
+  const double delta_half = best_delta(0.5), delta_vacondio = best_delta(0.9);
+  struct Row {
+    const char* pattern;
+    double delta_over_h, alpha, isolated, zone, closest_over_fine_spacing;
+  };
+  const ParticleStore half_pattern = split_by_pattern(parents, delta_half * h_p, 0.5);
+  const ParticleStore vacondio_pattern = split_by_pattern(parents, delta_vacondio * h_p, 0.9);
+  const Row rows[] = {
+      {"shipped (split_particles)", shipped_delta / h_p, 0.5, isolated_error(shipped_delta / h_p, 0.5),
+       zone_error(parents, shipped), closest_pair(shipped) / (0.5 * dr)},
+      {"best E_iso at h ratio 1/2", delta_half, 0.5, isolated_error(delta_half, 0.5),
+       zone_error(parents, half_pattern), closest_pair(half_pattern) / (0.5 * dr)},
+      {"best E_iso at h ratio 0.9", delta_vacondio, 0.9, isolated_error(delta_vacondio, 0.9),
+       zone_error(parents, vacondio_pattern), closest_pair(vacondio_pattern) / (0.5 * dr)}};
+  std::printf("split pattern (quintic spline, h = 1.3 dr): delta / h_P, h ratio, E_iso, E_zone, closest pair / dr_1\n");
+  for (const Row& r : rows)
+    std::printf("  %-28s %.3f  %.2f  %.3e  %.3e  %.3f\n", r.pattern, r.delta_over_h, r.alpha, r.isolated, r.zone,
+                r.closest_over_fine_spacing);
+  // The isolated measure prefers wider patterns. Over a zone the shipped one leaves the density
+  // of the parents' lattice (both lattices integrate a constant to their quadrature error) and
+  // the zone's own spacing between particles; the best pattern at its h ratio leaves a density
+  // error 1e5 times larger, and both wider patterns put daughters of neighbouring parents a
+  // fraction of the zone's spacing apart (the 0.9 ratio's wide kernels smooth that over, at
+  // 3.2 times the neighbours of the zone's own particles).
+  EXPECT_LT(rows[1].isolated, rows[0].isolated);
+  EXPECT_LT(rows[2].isolated, rows[1].isolated);
+  EXPECT_LT(rows[0].zone, 1e-6);
+  EXPECT_LT(rows[0].zone, 1e-3 * rows[1].zone);
+  EXPECT_NEAR(rows[0].closest_over_fine_spacing, 1.0, 1e-12);
+  EXPECT_LT(rows[1].closest_over_fine_spacing, 0.5);
+  EXPECT_LT(rows[2].closest_over_fine_spacing, 0.5);
+}
+
 namespace {
 struct KernelSums {
   double near_wall_min, near_wall_max, all_min, all_max;
