@@ -363,6 +363,10 @@ const std::vector<KeySpec>& key_table() {
       real_key("ppe", "amg_rebuild_factor", &P::ppe, &PpeParams::amg_rebuild_factor, 2.0, 1, inf,
                true, "", "rebuild the AMG hierarchy early once a solve needs more than this many "
                "times the iterations of the solve right after the last rebuild"),
+      integer_key("ppe", "projection_sweeps", &P::ppe, &PpeParams::projection_sweeps, 0, 0, 10, "",
+                  "further projections of u^{n+1} each step (explicit Euler only): each solves the PPE "
+                  "for the divergence u^{n+1} has left and corrects u and p by it, towards the exact "
+                  "projection of the SPH divergence and gradient (doc/accuracy_studies.md)"),
       string_key("output", "directory", &P::output, &OutputParams::directory, "",
                  "output folder ('' = runs/<input file name without .nml>)"),
       integer_key("output", "force_interval", &P::output, &OutputParams::force_interval, 1, 1, 1e9,
@@ -497,6 +501,9 @@ void check_consistency(const Parameters& p) {
                                    "where scheme.wall_velocity = 'zero' would hold the no-slip; it needs "
                                    "'extrapolated' (the modern preset's)");
   check_refinement(p);
+  if (p.scheme.time_integration == TimeIntegration::midpoint && p.ppe.projection_sweeps > 0)
+    broken("ppe.projection_sweeps", "the further projections follow the Euler step; "
+                                    "scheme.time_integration = 'midpoint' takes none");
   if (p.scheme.time_integration == TimeIntegration::midpoint &&
       p.scheme.position_update == PositionUpdate::mean_velocity)
     broken("scheme.position_update", "'mean_velocity' is the Euler step's move; "

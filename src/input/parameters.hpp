@@ -97,6 +97,7 @@ struct PpeParams {
   int amg_relax_type;         // -1: hypre's default smoother
   int amg_reuse_steps;        // most steps one AMG hierarchy serves (1: rebuild every step)
   double amg_rebuild_factor;  // rebuild when iterations exceed this times the post-rebuild count
+  int projection_sweeps;      // further projections of u^{n+1} a step (Integrator::sweep_projection)
 };
 
 struct OutputParams {

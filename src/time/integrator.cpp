@@ -248,8 +248,14 @@ bool Integrator::predict_and_solve_pressure(const std::vector<double>& u_base, c
 
 bool Integrator::advance_euler() {
   if (!predict_and_solve_pressure(particles_.u, particles_.v)) return false;
-  measure_forces();
-  correct_velocity();
+  if (params_.ppe.projection_sweeps == 0) {
+    measure_forces();
+    correct_velocity();
+  } else {
+    correct_velocity();
+    if (!sweep_projection()) return false;
+    measure_forces();  // with the pressure of all the projections
+  }
   measure_quality();
   move_particles();
   return true;
@@ -416,9 +422,11 @@ void Integrator::choose_time_step() {
 void Integrator::predict_velocity(const std::vector<double>& u_base, const std::vector<double>& v_base) {
   ScopedStage timer(times_, Stage::operators);
   const std::size_t owned = decomposition_.owned();
-  if (wall_velocity_->computes()) {
+  if (keeps_viscous_velocities()) {
     viscous_u_ = particles_.u;
     viscous_v_ = particles_.v;
+  }
+  if (wall_velocity_->computes()) {
     wall_velocity_->wall_velocities(wall_stencil_, particles_.u, particles_.v, viscous_u_, viscous_v_);
     decomposition_.update_ghosts({&viscous_u_, &viscous_v_});
   }
@@ -584,6 +592,42 @@ void Integrator::measure_forces() {
   }
 }
 
+// The SPH projection is approximate: the divergence of the SPH pressure gradient is not the PPE
+// Laplacian (Eq. 13), so u^{n+1} keeps a divergence, and the velocity a step returns to depends
+// on dt (its fixed point holds (I - P) u = dt P a for the approximate projection P). Each sweep
+// projects u^{n+1} again, lap q = rho div u^{n+1} / dt with the walls at rest and no body force,
+// u^{n+1} -= dt grad q / rho, p += q; the sweeps converge towards the exact projection where
+// the PPE Laplacian bounds div grad (doc/accuracy_studies.md has what they change).
+bool Integrator::sweep_projection() {
+  const SolveStats step_stats = report_.ppe;
+  for (int sweep = 0; sweep < params_.ppe.projection_sweeps; ++sweep) {
+    const std::vector<double> pressure = particles_.p;  // owned and ghosts
+    divergence_of(particles_.u, particles_.v, 0.0, 0.0);
+    assemble_pressure(0.0, 0.0);
+    std::fill(particles_.p.begin(), particles_.p.end(), 0.0);  // no warm start: q is an increment
+    solve_pressure();
+    if (!report_.ppe.converged) return false;
+    subtract_pressure_gradient(particles_.p);
+    for (std::size_t a = 0; a < particles_.p.size(); ++a) particles_.p[a] += pressure[a];
+  }
+  report_.ppe = step_stats;
+  return true;
+}
+
+void Integrator::subtract_pressure_gradient(const std::vector<double>& q) {
+  ScopedStage timer(times_, Stage::operators);
+  pressure_gradient(neighbours_, q, particles_.volume, density_, grad_x_, grad_y_, params_.scheme.pressure_gradient,
+                    gradient_correction_->matrices());
+  const std::size_t owned = decomposition_.owned();
+#pragma omp parallel for schedule(static)
+  for (std::size_t a = 0; a < owned; ++a) {
+    if (particles_.kind[a] != Kind::fluid) continue;
+    particles_.u[a] -= dt_ * grad_x_[a];
+    particles_.v[a] -= dt_ * grad_y_[a];
+  }
+  decomposition_.update_ghosts({&particles_.u, &particles_.v});
+}
+
 void Integrator::project_resampled_velocity() {
   const std::vector<double> flow_pressure = particles_.p;  // owned and ghosts
   const SolveStats step_stats = report_.ppe;
@@ -607,18 +651,7 @@ void Integrator::project_resampled_velocity() {
   solve_pressure();
   const bool converged = report_.ppe.converged;
   report_.ppe = step_stats;
-  if (converged) {  // else keep u^n: the step's own projection removes what is left
-    ScopedStage timer(times_, Stage::operators);
-    pressure_gradient(neighbours_, particles_.p, particles_.volume, density_, grad_x_, grad_y_,
-                      params_.scheme.pressure_gradient, gradient_correction_->matrices());
-#pragma omp parallel for schedule(static)
-    for (std::size_t a = 0; a < owned; ++a) {
-      if (particles_.kind[a] != Kind::fluid) continue;
-      particles_.u[a] -= dt_ * grad_x_[a];
-      particles_.v[a] -= dt_ * grad_y_[a];
-    }
-    decomposition_.update_ghosts({&particles_.u, &particles_.v});
-  }
+  if (converged) subtract_pressure_gradient(particles_.p);  // else keep u^n: the step's projection removes it
   particles_.p = flow_pressure;
 }
 

@@ -169,6 +169,10 @@ private:
   // that the body feels (studies/resampling_pulse: the graded Re = 20 circle's largest Cd jump
   // 0.34 plain, 0.041 projected).
   void project_resampled_velocity();
+  // ppe.projection_sweeps further projections of u^{n+1} (explicit Euler), their q added to p;
+  // false if a solve did not converge
+  bool sweep_projection();
+  void subtract_pressure_gradient(const std::vector<double>& q);  // u -= dt grad q / rho (Eq. 8)
   void measure_forces();    // force of the fluid on the body and plates (pairs of Eqs. 10, 12),
                             // and on the body by the true-surface integral
   void correct_velocity();  // Eq. 8 with the pressure gradient of Eq. 10
@@ -186,8 +190,11 @@ private:
 
   // The velocities the viscous term sees this step: the particles' own, or with the wall
   // particles' values from scheme.wall_velocity (set in predict_velocity).
-  const std::vector<double>& viscous_u() const { return wall_velocity_->computes() ? viscous_u_ : particles_.u; }
-  const std::vector<double>& viscous_v() const { return wall_velocity_->computes() ? viscous_v_ : particles_.v; }
+  // With projection sweeps the forces are measured after u^{n+1} is set, so the viscous term's
+  // velocities are kept apart from the particles' even when no wall rule changes them.
+  bool keeps_viscous_velocities() const { return wall_velocity_->computes() || params_.ppe.projection_sweeps > 0; }
+  const std::vector<double>& viscous_u() const { return keeps_viscous_velocities() ? viscous_u_ : particles_.u; }
+  const std::vector<double>& viscous_v() const { return keeps_viscous_velocities() ? viscous_v_ : particles_.v; }
 
   Parameters params_;
   MPI_Comm comm_;

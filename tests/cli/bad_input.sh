@@ -29,6 +29,8 @@ check zone_lattice "command line argument 1: key 'refinement.level1_x_min': must
   zone.nml refinement.level1_x_min=-1.55 refinement.level1_y_max=1.5
 printf '&scheme\n  time_integration = "midpoint"\n  position_update = "mean_velocity"\n/\n' > midpoint_move.nml
 check midpoint_move "midpoint_move.nml:3: key 'scheme.position_update': 'mean_velocity' is the Euler step's move" midpoint_move.nml
+printf '&scheme\n  time_integration = "midpoint"\n/\n&ppe\n  projection_sweeps = 2\n/\n' > midpoint_sweeps.nml
+check midpoint_sweeps "midpoint_sweeps.nml:5: key 'ppe.projection_sweeps': the further projections follow the Euler step" midpoint_sweeps.nml
 printf '&time\n  t_end = .true.\n/\n' > wrong_type.nml
 check wrong_type "wrong_type.nml:2: key 'time.t_end': expected a real number" wrong_type.nml
 printf '&physics\n  reynolds = -20\n/\n' > range.nml

@@ -26,8 +26,8 @@ constexpr double smoothing = 0.2; // Gaussian width of the probes
 using Field = std::vector<std::pair<double, double>>;  // (u, v) at the probes
 
 // The smoothed fluid velocity at probes 0.25 apart over the channel at t_end, from a run with
-// fixed dt and `keys`.
-Field smoothed_velocity_at_end(double dt, const std::vector<std::string>& keys) {
+// fixed dt and `keys`; probes within `clear_of_centre` of (0, 0) (a body's) are left out.
+Field smoothed_velocity_at_end(double dt, const std::vector<std::string>& keys, double clear_of_centre = 0) {
   std::vector<std::string> all = {"geometry.body=none",          "geometry.channel_height=3",
                                   "geometry.upstream_length=1.5", "geometry.downstream_length=2.5",
                                   "geometry.dr=0.1",             "physics.reynolds=20",
@@ -50,6 +50,7 @@ Field smoothed_velocity_at_end(double dt, const std::vector<std::string>& keys) 
   Field field;
   for (double x0 = -1.5; x0 < 2.5; x0 += 0.25)
     for (double y0 = -1.25; y0 <= 1.25 + 1e-9; y0 += 0.25) {
+      if (std::hypot(x0, y0) < clear_of_centre) continue;
       double su = 0, sv = 0, sw = 0;
       for (std::size_t a = 0; a < s.size(); ++a) {
         if (s.kind[a] != Kind::fluid) continue;
@@ -103,6 +104,25 @@ TEST(TimeIntegration, MidpointRuleHasASmallerTimeError) {
   EXPECT_LT(midpoint.at_dt, 0.1 * euler.at_dt);
   EXPECT_LT(midpoint.at_half_dt, 0.1 * euler.at_half_dt);
   EXPECT_GT(midpoint.order(), 0.5);
+}
+
+// The same start-up past the circle (centred, D = 1): the body brings a first-order time error
+// thirty times the empty channel's that the midpoint rule hardly lowers (doc/accuracy_studies.md,
+// "The midpoint rule"). Half of it is the approximate projection's: ppe.projection_sweeps = 3
+// must take at least 40 % off the change from dt to dt/2 at the probes 0.25 D and more from the
+// surface (printed: 4.55e-3 against 1.18e-2 U0).
+TEST(TimeIntegration, ProjectionSweepsLowerTheBodysTimeError) {
+  const double dt = 0.008;
+  auto change = [&](const std::vector<std::string>& keys) {
+    std::vector<std::string> with_body = {"geometry.body=circle", "geometry.diameter=1"};
+    with_body.insert(with_body.end(), keys.begin(), keys.end());
+    return largest_difference(smoothed_velocity_at_end(dt, with_body, 0.75),
+                              smoothed_velocity_at_end(dt / 2, with_body, 0.75));
+  };
+  const double plain = change({}), swept = change({"ppe.projection_sweeps=3"});
+  std::printf("start-up past the circle, change of the smoothed velocity from dt = 0.008 to 0.004: %.3e, "
+              "with 3 projection sweeps %.3e\n", plain, swept);
+  EXPECT_LT(swept, 0.6 * plain);
 }
 
 // The steps end on t_end without a jump in dt (Integrator::choose_time_step): the pressure of
