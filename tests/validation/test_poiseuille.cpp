@@ -304,6 +304,11 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   const double graded3_noisy = row_profile_error(with(two_zones, start_noise), 2, 0.025);
   const double uniform2_noisy = uniform("geometry.dr=0.05", 0.05, {start_noise});
   const double uniform3_noisy = uniform("geometry.dr=0.025", 0.025, {start_noise});
+  // The zones with the strays absorbed (refinement.strays = 'absorb', not the default): the
+  // receivers carry more than their level's mass round the periodic channel into the zone.
+  const char* absorb = "refinement.strays=absorb";
+  const double graded2_absorbing = row_profile_error(with(with(one_zone, start_noise), absorb), 1, 0.05);
+  const double graded3_absorbing = row_profile_error(with(with(two_zones, start_noise), absorb), 2, 0.025);
   // The same H/20 comparison with the walls on the surfaces (plates coarse, the default there).
   std::vector<std::string> on_surface = one_zone;
   on_surface[1] = "geometry.wall_layout=on_surface";
@@ -314,13 +319,18 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   std::printf("Poiseuille, half_spacing walls, graded plates, corrected viscous sum: profile error\n"
               "  lattice start: H/20 zone %.5f, H/40 zone %.5f; uniform H/10 %.5f, H/20 %.5f, H/40 %.5f\n"
               "  start noise 0.05: H/20 zone %.5f, H/40 zone %.5f; uniform H/20 %.5f, H/40 %.5f\n"
+              "  start noise 0.05, strays absorbed: H/20 zone %.5f, H/40 zone %.5f\n"
               "  on_surface walls, coarse plates, lattice start: H/20 zone %.5f, uniform H/20 %.5f\n",
               graded2, graded3, uniform1, uniform2, uniform3, graded2_noisy, graded3_noisy, uniform2_noisy,
-              uniform3_noisy, graded2_on_surface, uniform2_on_surface);
+              uniform3_noisy, graded2_absorbing, graded3_absorbing, graded2_on_surface, uniform2_on_surface);
   // At the same start disorder a graded zone is as good as the uniform run at its spacing
   // within 10 % (measured 0.00443 and 0.00226 against 0.00412 and 0.00247: 1.075 and 0.92).
   EXPECT_LT(graded2_noisy, 1.1 * uniform2_noisy);
   EXPECT_LT(graded3_noisy, 1.1 * uniform3_noisy);
+  // Absorbing costs profile accuracy here (measured 0.00518 and 0.00330: 1.26 and 1.34 times
+  // the uniform runs'), which is why it is not the default; a guard against its breaking.
+  EXPECT_LT(graded2_absorbing, 1.5 * uniform2_noisy);
+  EXPECT_LT(graded3_absorbing, 1.5 * uniform3_noisy);
   // Against the exact lattice the zones keep most of the gain, not all (measured 0.00434 and
   // 0.00269 against 0.00371 and 0.00138: 1.17 and 1.95; on the surface 0.01258 against
   // 0.00235). Regression guards with a margin; the layout must beat the on-surface one.
