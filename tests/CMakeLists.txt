@@ -58,7 +58,7 @@ add_test(NAME cli.stop_signal COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stop_
 add_test(NAME cli.continue_in_place COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continue_in_place.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
 # The domain decomposition: 1, 2 and 4 MPI ranks give the same forces to the solver tolerance.
 add_test(NAME cli.mpi_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ranks.sh $<TARGET_FILE:isph> ${CMAKE_SOURCE_DIR}/input/circle_re20.nml)
-# The short stability stress suite: time-step limit, perturbed start, Re up to 1000.
+# The short stability stress suite: time-step limit, perturbed start, Re up to 1000; uniform and graded.
 add_test(NAME cli.stress_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stress_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 # Error against run time from one command: both schemes, both Re = 20 cases, table and figure;
 # the Strouhal number against resolution from one command (the chain on a short channel).
