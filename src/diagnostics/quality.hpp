@@ -3,7 +3,9 @@
 //   kernel sum  C_a = V_a W_aa + sum_b V_b W_ab over fluid particles (1 on a perfect lattice; its
 //               spread grows as the distribution clusters or opens up; walls count, since the
 //               dummy layers complete the support),
-//   spacing     the smallest distance of a fluid particle to any neighbour, over dr,
+//   spacing     the smallest distance of a fluid particle to any neighbour, over dr (a graded
+//               run also logs where that pair is, its ids and levels: ids from the start count
+//               up are made by splits, and a merge keeps its group's smallest id),
 //   divergence  |div u| of the corrected velocity (Eq. 11), times h / U0 (h of the finest level).
 // A graded run also logs them per level and over the interface rows (fluid particles with a
 // fluid neighbour of another level), where splits, merges and the change of h meet.
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "particles/cell_list.hpp"
@@ -24,6 +27,7 @@ struct QualityTotals {
   double kernel_sum = 0, kernel_sum2 = 0;
   double kernel_sum_min = 1e300, kernel_sum_max = -1e300;
   double min_spacing2 = 1e300;        // [length^2]
+  std::int32_t closest_a = -1, closest_b = -1;  // the rows of that pair (row a fluid)
   double divergence2 = 0, divergence_max = 0;  // [1/time^2], [1/time]
 };
 
@@ -60,7 +64,11 @@ QualityByLevel measure_quality(const NeighbourList& list, const ParticleStore& s
     for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
       const std::int32_t b = list.index[k];
       c += s.volume[b] * kernel_w(std::sqrt(list.r2[k]), pair_smoothing_length(s.h[a], s.h[b]));
-      if (list.r2[k] < q.all.min_spacing2) q.all.min_spacing2 = list.r2[k];
+      if (list.r2[k] < q.all.min_spacing2) {
+        q.all.min_spacing2 = list.r2[k];
+        q.all.closest_a = static_cast<std::int32_t>(a);
+        q.all.closest_b = b;
+      }
       interface = interface || (s.kind[b] == Kind::fluid && s.level[b] != s.level[a]);
     }
     add_row(q.all, c, divergence[a]);

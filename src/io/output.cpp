@@ -45,7 +45,7 @@ RunOutput::RunOutput(const Parameters& params, bool writer, const Continuation& 
     for (const std::string& g : groups)
       for (const char* column : {"fluid", "kernel_sum_min", "kernel_sum_max", "kernel_sum_rms", "divergence_rms"})
         quality_header += std::string(",") + column + "_" + g;
-    quality_header += ",waiting_merges";
+    quality_header += ",waiting_merges,closest_x,closest_y,closest_id_a,closest_id_b,closest_level_a,closest_level_b";
   }
   // Both histories are read (and checked) before anything in the folder changes, so that one
   // that cannot be extended leaves the folder as it was.

@@ -724,6 +724,29 @@ void Integrator::measure_quality() {
       if (particles_.kind[a] == Kind::fluid && particles_.level[a] > zones_.coarsening_level(particles_.x[a], particles_.y[a]))
         waiting += 1;
     r.waiting_merges = decomposition_.sum(waiting);
+    // The closest pair from the one rank that holds the global minimum (the highest such rank,
+    // so a pair seen on two ranks is counted once).
+    const double global = decomposition_.min(measured.all.min_spacing2);
+    const bool holds = measured.all.closest_a >= 0 && measured.all.min_spacing2 == global;
+    const int holder = static_cast<int>(decomposition_.max(holds ? decomposition_.rank() : -1));
+    double pair[6] = {0, 0, 0, 0, 0, 0};
+    if (holder == decomposition_.rank()) {
+      const std::int32_t a = measured.all.closest_a, b = measured.all.closest_b;
+      pair[0] = 0.5 * (particles_.x[a] + particles_.x[b]);
+      pair[1] = 0.5 * (particles_.y[a] + particles_.y[b]);
+      pair[2] = static_cast<double>(particles_.id[a]);
+      pair[3] = static_cast<double>(particles_.id[b]);
+      pair[4] = particles_.level[a];
+      pair[5] = particles_.level[b];
+    }
+    decomposition_.sum(pair, 6);
+    if (holder < 0) pair[2] = pair[3] = pair[4] = pair[5] = -1;
+    r.closest_x = pair[0];
+    r.closest_y = pair[1];
+    r.closest_id_a = pair[2];
+    r.closest_id_b = pair[3];
+    r.closest_level_a = pair[4];
+    r.closest_level_b = pair[5];
   }
 }
 

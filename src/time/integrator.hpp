@@ -48,6 +48,9 @@ struct QualityReport {
   std::vector<GroupQuality> levels;  // a graded run's levels 0, 1, ... (empty if uniform)
   GroupQuality interface;            // a graded run's fluid with a neighbour of another level
   double waiting_merges = 0;         // a graded run's fluid finer than its place (no group yet)
+  /// A graded run's closest pair (row a fluid): its midpoint, ids and levels.
+  double closest_x = 0, closest_y = 0, closest_id_a = -1, closest_id_b = -1, closest_level_a = -1,
+         closest_level_b = -1;
 };
 
 /// A graded run's groups in quality.csv order: the levels, then the interface rows.

@@ -235,7 +235,9 @@ int Simulation::run_into(RunOutput& out) {
                                     q.min_spacing,    q.divergence_rms, q.divergence_max};
       for (const GroupQuality* g : graded_groups(q))
         values.insert(values.end(), {g->fluid, g->kernel_sum_min, g->kernel_sum_max, g->kernel_sum_rms, g->divergence_rms});
-      if (!q.levels.empty()) values.push_back(q.waiting_merges);
+      if (!q.levels.empty())
+        values.insert(values.end(), {q.waiting_merges, q.closest_x, q.closest_y, q.closest_id_a, q.closest_id_b,
+                                     q.closest_level_a, q.closest_level_b});
       out.quality_row(step_count(), time(), values);
     }
     write_snapshot_if_due();

@@ -38,3 +38,18 @@ TEST(Quality, DisorderWidensTheSpreadAndClosesTheSpacing) {
   EXPECT_GT(q.kernel_sum_max - q.kernel_sum_min, 0.02);
   EXPECT_LT(std::sqrt(q.min_spacing2), 0.8 * L.dr);
 }
+
+// The closest pair is named by its rows: one particle moved to a tenth of a spacing from
+// another (not its lattice neighbour in storage order) is found with it, whichever row holds it.
+TEST(Quality, ClosestPairIsTheParticleMovedBesideAnother) {
+  PeriodicLattice L(30, 1.3);
+  L.jitter(0.05, 3);
+  const std::size_t moved = 437, target = 95;
+  L.particles.x[moved] = L.particles.x[target] + 0.1 * L.dr;
+  L.particles.y[moved] = L.particles.y[target];
+  L.rebuild_neighbours();
+  const QualityTotals q = measure(L);
+  EXPECT_NEAR(std::sqrt(q.min_spacing2), 0.1 * L.dr, 1e-12);
+  const std::size_t a = static_cast<std::size_t>(q.closest_a), b = static_cast<std::size_t>(q.closest_b);
+  EXPECT_TRUE((a == moved && b == target) || (a == target && b == moved)) << a << " " << b;
+}
