@@ -352,6 +352,7 @@ void Integrator::adapt_resolution() {
     std::vector<std::array<double, 4>> gradients(owned, std::array<double, 4>{0, 0, 0, 0});
     if (params_.refinement.resampling == Resampling::projected) {
       std::vector<std::int32_t> no_columns(owned, -1);
+      decomposition_.adopt(particles_);  // the daughters of an earlier pass are owned
       decomposition_.exchange_ghosts(particles_, no_columns);
       cells_.bin(particles_.x, particles_.y);
       gradients = split_velocity_gradients(particles_, owned, zones_, cells_, channel_.box, kernel_.support_over_h());
