@@ -106,26 +106,89 @@ bool keep_nearest(std::vector<std::pair<double, Index>>& pool, std::size_t n) {
   return true;
 }
 
-// Merges `group` (four indices, the first the survivor) into its first particle; marks the
-// others for removal.
+// Where a merged particle may go: no closer to any other particle than `fraction` of the
+// pair's mean spacing. The group's centroid keeps the first moment, but it may fall next to a
+// coarse particle already there, or to another group's centroid (groups of the wider passes
+// interleave): such a pair, ids the merges made, stood 0.022 finest spacings apart past a
+// zone's face in the graded stress suite. The store is binned once; the particles merges move
+// are checked one by one at their new places.
+class MergeClearance {
+public:
+  static constexpr double fraction = 0.5;
+
+  MergeClearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box)
+      : zones_(zones), box_(box), cells_(box, zones.spacing(0)), moved_flag_(s.size(), 0) {
+    cells_.bin(s.x, s.y);
+  }
+
+  /// True when (x, y), the place of a particle of `level` merged from `group`, is clear of
+  /// every particle kept but those of the group.
+  bool clear(const ParticleStore& s, const std::vector<char>& keep, double x, double y, int level,
+             const std::array<std::int32_t, 4>& group) const {
+    auto too_close = [&](std::int32_t b) {
+      if (!keep[b] || std::find(group.begin(), group.end(), b) != group.end()) return false;
+      const double dx = box_.wrap_dx(s.x[b] - x), dy = s.y[b] - y;
+      const double least = fraction * 0.5 * (zones_.spacing(level) + zones_.spacing(s.level[b]));
+      return dx * dx + dy * dy < least * least;
+    };
+    // fraction * the mean spacing is at most half of the coarsest spacing: one ring of cells.
+    int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
+    const int m = cells_.ring_stretches(cells_.cell_of(box_.wrap_x(x), y), 1, begin, end);
+    const auto& members = cells_.cell_particles();
+    for (int k = 0; k < m; ++k)
+      for (int j = begin[k]; j < end[k]; ++j)
+        if (!moved_flag_[members[j]] && too_close(members[j])) return false;
+    for (std::int32_t b : moved_)
+      if (too_close(b)) return false;
+    return true;
+  }
+
+  /// Marks `a` as moved from the place it was binned at.
+  void moved(std::int32_t a) {
+    if (!moved_flag_[a]) moved_.push_back(a);
+    moved_flag_[a] = 1;
+  }
+
+private:
+  const RefinementZones& zones_;
+  DomainBox box_;
+  CellList cells_;
+  std::vector<char> moved_flag_;
+  std::vector<std::int32_t> moved_;
+};
+
+// The mass-weighted centroid of `group`, across the seam.
+std::array<double, 2> group_centroid(const ParticleStore& s, const std::array<std::int32_t, 4>& group,
+                                     const DomainBox& box) {
+  const std::int32_t a = group[0];
+  double mass = 0, mx = 0, my = 0;
+  for (std::int32_t b : group) {
+    mass += s.mass[b];
+    mx += s.mass[b] * box.wrap_dx(s.x[b] - s.x[a]);  // relative to a: the centroid across the seam
+    my += s.mass[b] * (s.y[b] - s.y[a]);
+  }
+  return {box.wrap_x(s.x[a] + mx / mass), s.y[a] + my / mass};
+}
+
+// Merges `group` (four indices, the first the survivor) into its first particle at the group's
+// centroid; marks the others for removal.
 void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int level,
                  const RefinementZones& zones, double density, const DomainBox& box, std::vector<char>& keep) {
   const std::int32_t a = group[0];
-  double mass = 0, volume = 0, mx = 0, my = 0, mu = 0, mv = 0, mp = 0;
+  double mass = 0, volume = 0, mu = 0, mv = 0, mp = 0;
   std::int64_t id = s.id[a];
   for (std::int32_t b : group) {
     const double m = s.mass[b];
     mass += m;
     volume += s.volume[b];
-    mx += m * box.wrap_dx(s.x[b] - s.x[a]);  // relative to a: the centroid across the seam
-    my += m * (s.y[b] - s.y[a]);
     mu += m * s.u[b];
     mv += m * s.v[b];
     mp += m * s.p[b];
     id = std::min(id, s.id[b]);
   }
-  s.x[a] = box.wrap_x(s.x[a] + mx / mass);
-  s.y[a] = s.y[a] + my / mass;
+  const std::array<double, 2> centroid = group_centroid(s, group, box);
+  s.x[a] = centroid[0];
+  s.y[a] = centroid[1];
   s.u[a] = mu / mass;
   s.v[a] = mv / mass;
   s.p[a] = mp / mass;
@@ -141,11 +204,12 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
 // from the bottom, left to right in a row), so that each group's first member is its lower-left
 // one: it takes, of its eight nearest unclaimed members within `reach` coarse spacings, the
 // three that make the most compact group (the least sum of squared distances from the group's
-// centroid), if that group is no more spread than `spread_factor` squares of the fine spacing.
+// centroid) whose centroid is clear (MergeClearance), if that group is no more spread than
+// `spread_factor` squares of the fine spacing.
 std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> members, int level,
                                  double reach, double spread_factor, const RefinementZones& zones,
                                  double density, const DomainBox& box, std::vector<char>& keep,
-                                 std::vector<std::int32_t>& survivors) {
+                                 MergeClearance& clearance, std::vector<std::int32_t>& survivors) {
   const double fine = zones.spacing(level), coarse = reach * zones.spacing(level - 1);
   const double most_spread = spread_factor * (2 * fine * fine);  // a square of side s: 4 (s / sqrt 2)^2 = 2 s^2
   std::sort(members.begin(), members.end(), [&](std::int32_t a, std::int32_t b) {
@@ -157,6 +221,12 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
   std::vector<char> claimed(members.size(), 0);
   std::int64_t merges = 0;
   constexpr std::size_t pool_size = 8;
+  struct Candidate {
+    double spread;
+    std::array<std::int32_t, 4> group;
+    std::array<std::size_t, 3> picked;
+  };
+  std::vector<Candidate> compact;
   for (std::size_t i = 0; i < members.size(); ++i) {
     if (claimed[i]) continue;
     const std::int32_t a = members[i];
@@ -170,9 +240,7 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
       if (r2 < coarse * coarse) pool.push_back({r2, j});
     }
     if (!keep_nearest(pool, pool_size)) continue;
-    double best = most_spread;
-    std::array<std::size_t, 3> chosen{};
-    bool found = false;
+    compact.clear();
     for (std::size_t p = 0; p < pool.size(); ++p)
       for (std::size_t q = p + 1; q < pool.size(); ++q)
         for (std::size_t r = q + 1; r < pool.size(); ++r) {
@@ -185,16 +253,25 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
           const double cx = 0.25 * (gx[1] + gx[2] + gx[3]), cy = 0.25 * (gy[1] + gy[2] + gy[3]);
           double spread = 0;
           for (int k = 0; k < 4; ++k) spread += (gx[k] - cx) * (gx[k] - cx) + (gy[k] - cy) * (gy[k] - cy);
-          if (spread < best) {
-            best = spread;
-            chosen = {pick[0], pick[1], pick[2]};
-            found = true;
-          }
+          if (spread < most_spread)
+            compact.push_back({spread, {a, members[pick[0]], members[pick[1]], members[pick[2]]},
+                               {pick[0], pick[1], pick[2]}});
         }
-    if (!found) continue;
-    merge_group(s, {a, members[chosen[0]], members[chosen[1]], members[chosen[2]]}, level, zones, density, box, keep);
+    std::sort(compact.begin(), compact.end(),
+              [](const Candidate& l, const Candidate& r) { return l.spread < r.spread; });
+    const Candidate* chosen = nullptr;
+    for (const Candidate& c : compact) {
+      const std::array<double, 2> centroid = group_centroid(s, c.group, box);
+      if (clearance.clear(s, keep, centroid[0], centroid[1], level - 1, c.group)) {
+        chosen = &c;
+        break;
+      }
+    }
+    if (!chosen) continue;  // waits for the next adaptation, when the particles have moved
+    merge_group(s, chosen->group, level, zones, density, box, keep);
+    clearance.moved(a);
     survivors.push_back(a);
-    claimed[i] = claimed[chosen[0]] = claimed[chosen[1]] = claimed[chosen[2]] = 1;
+    claimed[i] = claimed[chosen->picked[0]] = claimed[chosen->picked[1]] = claimed[chosen->picked[2]] = 1;
     ++merges;
   }
   return merges;
@@ -311,6 +388,7 @@ std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, dou
   std::int64_t merges = 0;
   std::vector<char> keep(s.size(), 1);
   std::vector<std::int32_t> survivors;  // merged particles and the strays' receivers
+  MergeClearance clearance(s, zones, box);
   for (int level = zones.levels(); level >= 1; --level) {
     std::vector<std::int32_t> candidates;
     for (std::size_t a = 0; a < s.size(); ++a)
@@ -323,11 +401,11 @@ std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, dou
       return left;
     };
     // Compact groups first; then the candidates left, with more reach and spread allowed.
-    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep, survivors);
+    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep, clearance, survivors);
     const std::vector<std::int32_t> second = still_waiting(candidates);
-    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep, survivors);
+    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep, clearance, survivors);
     const std::vector<std::int32_t> third = still_waiting(second);
-    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep, survivors);
+    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep, clearance, survivors);
     if (strays == StrayRule::absorb) {
       const std::int64_t n = absorb_strays(s, still_waiting(third), level, zones, density, box, keep, survivors);
       if (absorbed) *absorbed += n;

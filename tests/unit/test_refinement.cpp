@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "geometry/channel.hpp"
@@ -121,6 +122,17 @@ Totals totals(const ParticleStore& s) {
   }
   return t;
 }
+
+// The closest pair of `s` over its mean spacing, 0.5 (dr_la + dr_lb) (all pairs).
+double closest_over_mean_spacing(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box) {
+  double closest = std::numeric_limits<double>::infinity();
+  for (std::size_t a = 0; a < s.size(); ++a)
+    for (std::size_t b = a + 1; b < s.size(); ++b) {
+      const double r = std::hypot(box.wrap_dx(s.x[b] - s.x[a]), s.y[b] - s.y[a]);
+      closest = std::min(closest, r / (0.5 * (zones.spacing(s.level[a]) + zones.spacing(s.level[b]))));
+    }
+  return closest;
+}
 }  // namespace
 
 TEST(Refinement, SplitAndMergeConserveMassAndMomentum) {
@@ -174,8 +186,9 @@ TEST(Refinement, SplitAndMergeConserveMassAndMomentum) {
   EXPECT_NEAR(after.px, before.px, 1e-13 * before.mass);
   EXPECT_NEAR(after.py, before.py, 1e-13 * before.mass);
   // Jittered parents leave their daughters in no exact squares: most merge at once (measured:
-  // 349 of the 360 merges a perfect lattice allows, 105 particles for the 72 parents); the
-  // rest wait for the next adaptation, still fine particles.
+  // 346 of the 360 merges a perfect lattice allows, 114 particles for the 72 parents); the
+  // rest wait for the next adaptation, still fine particles, and no merged particle lies
+  // closer to another than half their mean spacing.
   std::printf("merges: %lld of %d, %zu particles left of %zu\n", static_cast<long long>(merged), 72 * 4 + 72,
               s.size(), parents.size());
   EXPECT_GE(merged, 0.9 * (72 * 4 + 72));
@@ -183,6 +196,47 @@ TEST(Refinement, SplitAndMergeConserveMassAndMomentum) {
   for (std::size_t a = 0; a < s.size(); ++a) mass_levels += std::lround(s.mass[a] / parents.mass[0] * 16);
   EXPECT_EQ(mass_levels, 72 * 16);  // every merged particle holds whole daughters' masses
   EXPECT_LT(s.size(), 120u);
+  EXPECT_GE(closest_over_mean_spacing(s, coarse, ch.box), 0.5);
+}
+
+TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
+  // Where the level is 0: a square of four level-1 particles merges at its centroid; another
+  // square around the same point, come later, would merge onto it and waits. A level-1 square
+  // centred 0.2 level-0 spacings from a level-0 particle waits; 0.6 from it, it merges.
+  const Parameters p = default_parameters(two_zones);
+  const RefinementZones zones(p), none(zones_elsewhere());
+  const Channel ch = build_channel(p);
+  const double fine = zones.spacing(1), coarse = zones.spacing(0);
+  ParticleStore s;
+  auto add = [&](double x, double y, int level) {
+    s.push_back(x, y, Kind::fluid, Wall::none, -1, 0, 0);
+    s.id.back() = static_cast<std::int64_t>(s.size());
+    s.level.back() = static_cast<std::int8_t>(level);
+    zones.set_resolution(s, s.size() - 1, 1.0);
+  };
+  auto add_square = [&](double cx, double cy, double half_diagonal, double turn) {
+    for (int k = 0; k < 4; ++k) {
+      const double angle = turn + k * std::acos(-1.0) / 2;
+      add(cx + half_diagonal * std::cos(angle), cy + half_diagonal * std::sin(angle), 1);
+    }
+  };
+  const double quarter = std::acos(-1.0) / 4;
+  add_square(0.5, 0.0, fine / std::sqrt(2.0), quarter);  // one parent's daughters
+  EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 1);
+  add_square(0.5, 0.0, fine / std::sqrt(2.0), 0.0);  // the same square turned 45 degrees
+  EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 0);
+  EXPECT_EQ(s.size(), 5u);  // one level-0 particle, four level-1 ones waiting
+
+  s.resize(0);
+  add(1.0, 0.0, 0);
+  add_square(1.0 + 0.2 * coarse, 0.0, fine / std::sqrt(2.0), quarter);
+  ParticleStore beside = s;
+  EXPECT_EQ(merge_particles(beside, none, 1.0, ch.box), 0);
+  EXPECT_EQ(beside.size(), 5u);
+  s.x[0] = 1.0 - 0.4 * coarse;  // the square's centroid 0.6 coarse spacings away
+  EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 1);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_NEAR(std::hypot(s.x[1] - s.x[0], s.y[1] - s.y[0]), 0.6 * coarse, 1e-12);
 }
 
 TEST(Refinement, IsolatedSplitAndMergeReturnTheParent) {
