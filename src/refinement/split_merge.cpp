@@ -116,30 +116,47 @@ class MergeClearance {
 public:
   static constexpr double fraction = 0.5;
 
-  MergeClearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box)
-      : zones_(zones), box_(box), cells_(box, zones.spacing(0)), moved_flag_(s.size(), 0) {
-    cells_.bin(s.x, s.y);
+  MergeClearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box,
+                 const NearbyParticles* other_ranks)
+      : zones_(zones), box_(box), cells_(box, zones.spacing(0)), owned_(s.size()), moved_flag_(s.size(), 0) {
+    // Binned together: indices from s.size() on are the other ranks' particles.
+    std::vector<double> x(s.x), y(s.y);
+    if (other_ranks) {
+      x.insert(x.end(), other_ranks->x.begin(), other_ranks->x.end());
+      y.insert(y.end(), other_ranks->y.begin(), other_ranks->y.end());
+      other_ = other_ranks;
+    }
+    cells_.bin(x, y);
   }
 
   /// True when (x, y), the place of a particle of `level` merged from `group`, is clear of
   /// every particle kept but those of the group.
   bool clear(const ParticleStore& s, const std::vector<char>& keep, double x, double y, int level,
              const std::array<std::int32_t, 4>& group) const {
-    auto too_close = [&](std::int32_t b) {
-      if (!keep[b] || std::find(group.begin(), group.end(), b) != group.end()) return false;
-      const double dx = box_.wrap_dx(s.x[b] - x), dy = s.y[b] - y;
-      const double least = fraction * 0.5 * (zones_.spacing(level) + zones_.spacing(s.level[b]));
+    auto too_close = [&](double bx, double by, int level_b) {
+      const double dx = box_.wrap_dx(bx - x), dy = by - y;
+      const double least = fraction * 0.5 * (zones_.spacing(level) + zones_.spacing(level_b));
       return dx * dx + dy * dy < least * least;
+    };
+    auto owned_too_close = [&](std::int32_t b) {
+      return keep[b] && std::find(group.begin(), group.end(), b) == group.end() && too_close(s.x[b], s.y[b], s.level[b]);
     };
     // fraction * the mean spacing is at most half of the coarsest spacing: one ring of cells.
     int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
     const int m = cells_.ring_stretches(cells_.cell_of(box_.wrap_x(x), y), 1, begin, end);
     const auto& members = cells_.cell_particles();
     for (int k = 0; k < m; ++k)
-      for (int j = begin[k]; j < end[k]; ++j)
-        if (!moved_flag_[members[j]] && too_close(members[j])) return false;
+      for (int j = begin[k]; j < end[k]; ++j) {
+        const std::size_t b = static_cast<std::size_t>(members[j]);
+        if (b >= owned_) {
+          const std::size_t g = b - owned_;
+          if (too_close(other_->x[g], other_->y[g], other_->level[g])) return false;
+        } else if (!moved_flag_[b] && owned_too_close(static_cast<std::int32_t>(b))) {
+          return false;
+        }
+      }
     for (std::int32_t b : moved_)
-      if (too_close(b)) return false;
+      if (owned_too_close(b)) return false;
     return true;
   }
 
@@ -153,6 +170,8 @@ private:
   const RefinementZones& zones_;
   DomainBox box_;
   CellList cells_;
+  std::size_t owned_;
+  const NearbyParticles* other_ = nullptr;
   std::vector<char> moved_flag_;
   std::vector<std::int32_t> moved_;
 };
@@ -382,13 +401,13 @@ std::int64_t absorb_strays(ParticleStore& s, const std::vector<std::int32_t>& le
 
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
                              const DomainBox& box, std::vector<std::int64_t>* merged_ids, StrayRule strays,
-                             std::int64_t* absorbed) {
+                             std::int64_t* absorbed, const NearbyParticles* other_ranks) {
   if (absorbed) *absorbed = 0;
   if (zones.uniform()) return 0;
   std::int64_t merges = 0;
   std::vector<char> keep(s.size(), 1);
   std::vector<std::int32_t> survivors;  // merged particles and the strays' receivers
-  MergeClearance clearance(s, zones, box);
+  MergeClearance clearance(s, zones, box, other_ranks);
   for (int level = zones.levels(); level >= 1; --level) {
     std::vector<std::int32_t> candidates;
     for (std::size_t a = 0; a < s.size(); ++a)

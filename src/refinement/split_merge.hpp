@@ -42,7 +42,8 @@
 //
 // Each rank adapts its own particles only (no ghosts present): a split is local, and a merge
 // takes owned candidates only, so a group cut by a slab boundary waits until migration brings
-// it onto one rank. New ids are handed out from a global counter (the caller's first_new_id).
+// it onto one rank; its place is kept clear of the other ranks' particles near the slab faces
+// as well (NearbyParticles). New ids are handed out from a global counter (the caller's first_new_id).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -75,13 +76,22 @@ std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, dou
                              std::int64_t first_new_id,
                              const std::vector<std::array<double, 4>>* gradients = nullptr);
 
+/// Places and levels of the other ranks' particles near this rank's slab faces (its ghosts at
+/// adaptation time): merged particles keep clear of them too.
+struct NearbyParticles {
+  std::vector<double> x, y;
+  std::vector<std::int8_t> level;
+};
+
 /// Merges groups of four (see above) among the particles of the store (no ghosts), finest
 /// level first, and with StrayRule::absorb lets the coarser fluid absorb the strays (see
 /// above) after each level's groups; the store is compacted. Returns the number of merged
 /// groups; `merged_ids` (if given) receives the ids of the merged particles and of the
-/// strays' receivers, `absorbed` the number of strays absorbed.
+/// strays' receivers, `absorbed` the number of strays absorbed; `other_ranks` (if given)
+/// holds the other ranks' particles a merged particle must keep clear of.
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
                              const DomainBox& box, std::vector<std::int64_t>* merged_ids = nullptr,
-                             StrayRule strays = StrayRule::wait, std::int64_t* absorbed = nullptr);
+                             StrayRule strays = StrayRule::wait, std::int64_t* absorbed = nullptr,
+                             const NearbyParticles* other_ranks = nullptr);
 
 }  // namespace isph

@@ -365,9 +365,21 @@ void Integrator::adapt_resolution() {
     split_particles(particles_, zones_, density_, first_new_id, &gradients);
     report_.splits += decomposition_.sum(local);
   }
+  // The other ranks' particles near the slab faces, which merged particles keep clear of.
+  NearbyParticles other_ranks;
+  if (decomposition_.distributed()) {
+    const std::size_t owned = particles_.size();
+    std::vector<std::int32_t> no_columns(owned, -1);
+    decomposition_.adopt(particles_);  // the daughters are owned
+    decomposition_.exchange_ghosts(particles_, no_columns);
+    other_ranks.x.assign(particles_.x.begin() + owned, particles_.x.end());
+    other_ranks.y.assign(particles_.y.begin() + owned, particles_.y.end());
+    other_ranks.level.assign(particles_.level.begin() + owned, particles_.level.end());
+    decomposition_.drop_ghosts(particles_);
+  }
   std::int64_t absorbed = 0;
-  report_.merges = decomposition_.sum(
-      merge_particles(particles_, zones_, density_, channel_.box, &resampled, params_.refinement.strays, &absorbed));
+  report_.merges = decomposition_.sum(merge_particles(particles_, zones_, density_, channel_.box, &resampled,
+                                                      params_.refinement.strays, &absorbed, &other_ranks));
   absorbed_strays_ += decomposition_.sum(absorbed);
   resampled_ids_ = decomposition_.all_gather(resampled);
   std::sort(resampled_ids_.begin(), resampled_ids_.end());

@@ -202,7 +202,8 @@ TEST(Refinement, SplitAndMergeConserveMassAndMomentum) {
 TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
   // Where the level is 0: a square of four level-1 particles merges at its centroid; another
   // square around the same point, come later, would merge onto it and waits. A level-1 square
-  // centred 0.2 level-0 spacings from a level-0 particle waits; 0.6 from it, it merges.
+  // centred 0.2 level-0 spacings from a level-0 particle waits, also when that particle is
+  // another rank's; 0.6 from it, it merges.
   const Parameters p = default_parameters(two_zones);
   const RefinementZones zones(p), none(zones_elsewhere());
   const Channel ch = build_channel(p);
@@ -233,6 +234,21 @@ TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
   ParticleStore beside = s;
   EXPECT_EQ(merge_particles(beside, none, 1.0, ch.box), 0);
   EXPECT_EQ(beside.size(), 5u);
+  // The same with the level-0 particle on another rank (a ghost near the slab face).
+  NearbyParticles other_rank;
+  other_rank.x = {s.x[0]};
+  other_rank.y = {s.y[0]};
+  other_rank.level = {0};
+  ParticleStore own;
+  for (std::size_t a = 1; a < s.size(); ++a) {
+    own.push_back(s.x[a], s.y[a], Kind::fluid, Wall::none, -1, 0, 0);
+    own.id.back() = s.id[a];
+    own.level.back() = 1;
+    zones.set_resolution(own, own.size() - 1, 1.0);
+  }
+  ParticleStore own_alone = own;
+  EXPECT_EQ(merge_particles(own, none, 1.0, ch.box, nullptr, StrayRule::wait, nullptr, &other_rank), 0);
+  EXPECT_EQ(merge_particles(own_alone, none, 1.0, ch.box), 1);  // with nothing beside it
   s.x[0] = 1.0 - 0.4 * coarse;  // the square's centroid 0.6 coarse spacings away
   EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 1);
   ASSERT_EQ(s.size(), 2u);
