@@ -91,8 +91,8 @@ Channel build_channel(const Parameters& prm) {
     for (std::size_t a = 0; a < s.size(); ++a) s.id[a] = static_cast<std::int64_t>(a);
   }
   if (g.position_noise > 0) {
-    // A fixed seed and one draw sequence in particle order: the same case gives the same start.
-    std::mt19937_64 rng(20070101);
+    // One draw sequence in particle order from the case's seed: the same case gives the same start.
+    std::mt19937_64 rng(static_cast<std::uint64_t>(g.position_noise_seed));
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (std::size_t a = 0; a < s.size(); ++a) {
       const double spacing = zones.spacing(s.level[a]);

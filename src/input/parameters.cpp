@@ -239,8 +239,12 @@ const std::vector<KeySpec>& key_table() {
                0, 1.5, false, "dr", "lattice points nearer the body's first wall layer than this are not fluid"),
       real_key("geometry", "position_noise", &P::geometry, &GeometryParams::position_noise, 0.0, 0,
                0.3, false, "dr",
-               "fluid particles start displaced by a random vector of up to this length (fixed "
-               "seed): breaks the exact mirror symmetry of the lattice"),
+               "fluid particles start displaced by a random vector of up to this length (seed "
+               "geometry.position_noise_seed): breaks the exact mirror symmetry of the lattice"),
+      integer_key("geometry", "position_noise_seed", &P::geometry, &GeometryParams::position_noise_seed,
+                  20070101, 0, 2147483647.0, "",
+                  "seed of geometry.position_noise's random draws: each seed is one start disorder, "
+                  "the same seed the same start"),
   };
   append_refinement_keys(t);
   t.insert(t.end(), {

@@ -21,6 +21,7 @@ struct GeometryParams {
   WallLayout wall_layout;    // the first wall layer on the surface or half a spacing behind it
   double fluid_clearance;    // lattice points closer than this (in dr) to the body are dropped
   double position_noise;     // fluid positions perturbed uniformly by up to this (in dr)
+  long position_noise_seed;  // the noise's random sequence: one start disorder per seed
 };
 
 /// The first wall layer's depth behind its surface, and the fluid lattice's offset from the

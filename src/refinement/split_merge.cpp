@@ -110,11 +110,14 @@ bool keep_nearest(std::vector<std::pair<double, Index>>& pool, std::size_t n) {
 // pair's mean spacing. The group's centroid keeps the first moment, but it may fall next to a
 // coarse particle already there, or to another group's centroid (groups of the wider passes
 // interleave): such a pair, ids the merges made, stood 0.022 finest spacings apart past a
-// zone's face in the graded stress suite. The store is binned once; the particles merges move
-// are checked one by one at their new places.
+// zone's face in the graded stress suite. A quarter of the spacing refuses such pairs; half
+// refused enough groups to change the graded Poiseuille channel's lattice start (its H/20 zone's
+// profile error 1.37 times the uniform run's, against 1.17 without and 1.28 with a quarter;
+// over twenty noisy starts the three are alike). The store is binned once; the particles
+// merges move are checked one by one at their new places.
 class MergeClearance {
 public:
-  static constexpr double fraction = 0.5;
+  static constexpr double fraction = 0.25;
 
   MergeClearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box,
                  const NearbyParticles* other_ranks)
@@ -276,8 +279,10 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
             compact.push_back({spread, {a, members[pick[0]], members[pick[1]], members[pick[2]]},
                                {pick[0], pick[1], pick[2]}});
         }
-    std::sort(compact.begin(), compact.end(),
-              [](const Candidate& l, const Candidate& r) { return l.spread < r.spread; });
+    // Stable: of groups equally spread (a split's daughters are symmetric) the first found, so
+    // that with every group clear the choice is that of the most compact group alone.
+    std::stable_sort(compact.begin(), compact.end(),
+                     [](const Candidate& l, const Candidate& r) { return l.spread < r.spread; });
     const Candidate* chosen = nullptr;
     for (const Candidate& c : compact) {
       const std::array<double, 2> centroid = group_centroid(s, c.group, box);

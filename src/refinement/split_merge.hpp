@@ -22,8 +22,8 @@
 // dr_(l-1) that make the most compact group, if that group is no more spread than twice a
 // square of side dr_l (a group of one parent's daughters is that square); then the candidates
 // left, within 1.5 dr_(l-1) and four squares' spread, then within 2 dr_(l-1) and sixteen. A
-// group whose centroid would lie closer to another particle than half the pair's mean spacing
-// is refused (the next most compact one is tried): a centroid keeps the first moment but may
+// group whose centroid would lie closer to another particle than a quarter of the pair's mean
+// spacing is refused (the next most compact one is tried): a centroid keeps the first moment but may
 // fall beside a coarse particle or another group's centroid. A
 // candidate without a group waits for the next adaptation (a few fine particles ride in the coarse band
 // meanwhile, with their own h and volume, which the operators take as they are).

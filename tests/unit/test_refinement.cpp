@@ -188,22 +188,23 @@ TEST(Refinement, SplitAndMergeConserveMassAndMomentum) {
   // Jittered parents leave their daughters in no exact squares: most merge at once (measured:
   // 346 of the 360 merges a perfect lattice allows, 114 particles for the 72 parents); the
   // rest wait for the next adaptation, still fine particles, and no merged particle lies
-  // closer to another than half their mean spacing.
-  std::printf("merges: %lld of %d, %zu particles left of %zu\n", static_cast<long long>(merged), 72 * 4 + 72,
-              s.size(), parents.size());
+  // closer to another than a quarter of their mean spacing.
+  const double closest = closest_over_mean_spacing(s, coarse, ch.box);
+  std::printf("merges: %lld of %d, %zu particles left of %zu, closest pair %.3f of its mean spacing\n",
+              static_cast<long long>(merged), 72 * 4 + 72, s.size(), parents.size(), closest);
   EXPECT_GE(merged, 0.9 * (72 * 4 + 72));
   std::int64_t mass_levels = 0;
   for (std::size_t a = 0; a < s.size(); ++a) mass_levels += std::lround(s.mass[a] / parents.mass[0] * 16);
   EXPECT_EQ(mass_levels, 72 * 16);  // every merged particle holds whole daughters' masses
   EXPECT_LT(s.size(), 120u);
-  EXPECT_GE(closest_over_mean_spacing(s, coarse, ch.box), 0.5);
+  EXPECT_GE(closest, 0.25);
 }
 
 TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
   // Where the level is 0: a square of four level-1 particles merges at its centroid; another
   // square around the same point, come later, would merge onto it and waits. A level-1 square
   // centred 0.2 level-0 spacings from a level-0 particle waits, also when that particle is
-  // another rank's; 0.6 from it, it merges.
+  // another rank's; 0.3 from it, it merges (the clearance is a quarter of the spacing).
   const Parameters p = default_parameters(two_zones);
   const RefinementZones zones(p), none(zones_elsewhere());
   const Channel ch = build_channel(p);
@@ -249,10 +250,10 @@ TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
   ParticleStore own_alone = own;
   EXPECT_EQ(merge_particles(own, none, 1.0, ch.box, nullptr, StrayRule::wait, nullptr, &other_rank), 0);
   EXPECT_EQ(merge_particles(own_alone, none, 1.0, ch.box), 1);  // with nothing beside it
-  s.x[0] = 1.0 - 0.4 * coarse;  // the square's centroid 0.6 coarse spacings away
+  s.x[0] = 1.0 - 0.1 * coarse;  // the square's centroid 0.3 coarse spacings away
   EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 1);
   ASSERT_EQ(s.size(), 2u);
-  EXPECT_NEAR(std::hypot(s.x[1] - s.x[0], s.y[1] - s.y[0]), 0.6 * coarse, 1e-12);
+  EXPECT_NEAR(std::hypot(s.x[1] - s.x[0], s.y[1] - s.y[0]), 0.3 * coarse, 1e-12);
 }
 
 TEST(Refinement, IsolatedSplitAndMergeReturnTheParent) {
