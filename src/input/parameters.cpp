@@ -242,7 +242,7 @@ const std::vector<KeySpec>& key_table() {
                "fluid particles start displaced by a random vector of up to this length (seed "
                "geometry.position_noise_seed): breaks the exact mirror symmetry of the lattice"),
       integer_key("geometry", "position_noise_seed", &P::geometry, &GeometryParams::position_noise_seed,
-                  20070101, 0, 2147483647.0, "",
+                  20070101, 0, 1e9, "",
                   "seed of geometry.position_noise's random draws: each seed is one start disorder, "
                   "the same seed the same start"),
   };

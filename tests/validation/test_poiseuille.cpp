@@ -245,7 +245,8 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
 // therefore the one at the same start disorder, the cases' geometry.position_noise = 0.05 of
 // each level's spacing. Both comparisons are printed; the lattice one is guarded too.
 namespace {
-double row_profile_error(const std::vector<std::string>& keys, int level, double spacing) {
+double row_profile_error(const std::vector<std::string>& keys, int level, double spacing, double x_min = 0.9,
+                         double x_max = 1.5) {
   std::vector<std::string> all = {"scheme.scheme=modern", "scheme.shifting=lind2012"};
   all.insert(all.end(), keys.begin(), keys.end());
   const int rows = static_cast<int>(std::lround(1.0 / spacing)) + 1;
@@ -257,7 +258,7 @@ double row_profile_error(const std::vector<std::string>& keys, int level, double
     const ParticleStore& s = sim.particles();
     std::vector<double> sum(rows, 0.0), count(rows, 0.0);
     for (std::size_t a = 0; a < s.size(); ++a) {
-      if (s.kind[a] != Kind::fluid || s.level[a] != level || s.x[a] < 0.9 || s.x[a] >= 1.5) continue;
+      if (s.kind[a] != Kind::fluid || s.level[a] != level || s.x[a] < x_min || s.x[a] >= x_max) continue;
       // Bins of one spacing centred on the lattice's rows, (j + inset) spacing from the plate.
       const int row = std::clamp(static_cast<int>(std::floor((s.y[a] + 0.5) / spacing - inset + 0.5)), 0, rows - 1);
       const double eta = 2 * s.y[a];
@@ -310,7 +311,7 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
     keys.push_back("geometry.position_noise_seed=" + seed);
     return keys;
   };
-  double graded2_noisy = 0, uniform2_noisy = 0;
+  double graded2_noisy = 0, uniform2_noisy = 0, least_ratio = 1e9, largest_ratio = 0, uniform2_seed = 0;
   int seeds_within_target = 0;
   for (const std::string& seed : seeds) {
     const double graded = row_profile_error(seeded(one_zone, seed), 1, 0.05);
@@ -318,7 +319,24 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
     graded2_noisy += graded / seeds.size();
     uniform2_noisy += uniform_fine / seeds.size();
     seeds_within_target += graded < 1.1 * uniform_fine;
+    if (seed == seeds[0]) uniform2_seed = uniform_fine;
+    least_ratio = std::min(least_ratio, graded / uniform_fine);
+    largest_ratio = std::max(largest_ratio, graded / uniform_fine);
   }
+  // Where the gap comes from, at the default seed: the zone over the whole channel (every fluid
+  // particle at H/20 over graded plates, no face), and a zone twice as long (a channel of 4.8 H,
+  // the zone over 0.3 <= x < 4.5, the error over 2.1 <= x < 2.7, 1.8 H from either face).
+  std::vector<std::string> whole = seeded(one_zone, seeds[0]);
+  whole[5] = "refinement.level1_x_min=0";  // one_zone: channel (2 keys), dr, plates, levels, the box
+  whole[6] = "refinement.level1_x_max=2.4";
+  const double graded2_whole = row_profile_error(whole, 1, 0.05);
+  std::vector<std::string> longer = seeded(one_zone, seeds[0]);
+  longer[0] = "geometry.downstream_length=4.8";
+  longer[6] = "refinement.level1_x_max=4.5";
+  const double graded2_longer = row_profile_error(longer, 1, 0.05, 2.1, 2.7);
+  const double uniform2_longer =
+      row_profile_error({"geometry.downstream_length=4.8", channel[1], "geometry.dr=0.05", corrected, start_noise}, 0,
+                        0.05, 2.1, 2.7);
   const double graded3_noisy = row_profile_error(with(two_zones, start_noise), 2, 0.025);
   const double uniform3_noisy = uniform("geometry.dr=0.025", 0.025, {start_noise});
   // The zones with the strays absorbed (refinement.strays = 'absorb', not the default): the
@@ -338,17 +356,22 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
               "  start noise 0.05 (H/20: mean over %zu seeds, %d within 10 %% of the uniform run): H/20 zone %.5f, "
               "H/40 zone %.5f; uniform H/20 %.5f, H/40 %.5f\n"
               "  start noise 0.05, strays absorbed: H/20 zone %.5f, H/40 zone %.5f\n"
-              "  on_surface walls, coarse plates, lattice start: H/20 zone %.5f, uniform H/20 %.5f\n",
+              "  on_surface walls, coarse plates, lattice start: H/20 zone %.5f, uniform H/20 %.5f\n"
+              "  H/20: one seed's ratio %.3f-%.3f; default seed: zone over the whole channel %.5f against %.5f; "
+              "zone twice as long %.5f against %.5f\n",
               graded2, graded3, uniform1, uniform2, uniform3, seeds.size(), seeds_within_target, graded2_noisy,
               graded3_noisy, uniform2_noisy,
-              uniform3_noisy, graded2_absorbing, graded3_absorbing, graded2_on_surface, uniform2_on_surface);
+              uniform3_noisy, graded2_absorbing, graded3_absorbing, graded2_on_surface, uniform2_on_surface,
+              least_ratio, largest_ratio, graded2_whole, uniform2_seed, graded2_longer, uniform2_longer);
   // At the same start disorder the H/20 zone is not within 10 % of the uniform run at its
-  // spacing: over the 20 seeds 1.14 times its error on the mean (7 of 20 seeds within 10 % with
-  // merges kept clear of nothing, 0.00475 against 0.00417), the H/40 zone of the one seed 0.77
-  // (0.00191 against 0.00247). A zone's own lattice is not the cause: with the zone over the
-  // whole channel the error is the uniform run's within 4 %. Guards: the H/20 zone within 20 %
-  // (the strays absorbed, below, are 1.3 times), the H/40 zone within 10 %.
+  // spacing: over the 20 seeds 1.14 times its error on the mean (measured 0.00474 against
+  // 0.00417; 8 of the 20 seeds within 10 %); the H/40 zone, one seed, 0.77 (0.00191 against
+  // 0.00247). A zone's own lattice is not the cause: over the whole channel the zone's error is
+  // the uniform run's within 4 % (0.00427 against 0.00412), asserted within 10 %; the gap
+  // comes with the coarse band (doc/refinement.md). Guards: the H/20 zone within 20 % (the
+  // strays absorbed, below, are 1.3 times), the H/40 zone within 10 %.
   EXPECT_LT(graded2_noisy, 1.2 * uniform2_noisy);
+  EXPECT_LT(graded2_whole, 1.1 * uniform2_seed);
   EXPECT_LT(graded3_noisy, 1.1 * uniform3_noisy);
   // Absorbing costs profile accuracy here (measured 0.00518 and 0.00330: 1.26 and 1.34 times
   // the uniform runs'), which is why it is not the default; a guard against its breaking.
