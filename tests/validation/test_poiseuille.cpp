@@ -373,12 +373,13 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   EXPECT_LT(graded2_noisy, 1.2 * uniform2_noisy);
   EXPECT_LT(graded2_whole, 1.1 * uniform2_seed);
   EXPECT_LT(graded3_noisy, 1.1 * uniform3_noisy);
-  // Absorbing costs profile accuracy here (measured 0.00518 and 0.00330: 1.26 and 1.34 times
-  // the uniform runs'), which is why it is not the default; a guard against its breaking.
+  // Absorbing costs profile accuracy here (measured 0.00556 and 0.00251 at the default seed,
+  // against 0.00474 and 0.00191 waiting), which is why it is not the default; a guard against
+  // its breaking.
   EXPECT_LT(graded2_absorbing, 1.5 * uniform2_noisy);
   EXPECT_LT(graded3_absorbing, 1.5 * uniform3_noisy);
-  // Against the exact lattice the zones keep most of the gain, not all (measured 0.00434 and
-  // 0.00269 against 0.00371 and 0.00138: 1.17 and 1.95; on the surface 0.01258 against
+  // Against the exact lattice the zones keep most of the gain, not all (measured 0.00474 and
+  // 0.00182 against 0.00371 and 0.00138: 1.28 and 1.32; on the surface 0.01260 against
   // 0.00235). Regression guards with a margin; the layout must beat the on-surface one.
   EXPECT_LT(graded2, 1.35 * uniform2);
   EXPECT_LT(graded3, 2.2 * uniform3);
