@@ -256,6 +256,90 @@ TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
   EXPECT_NEAR(std::hypot(s.x[1] - s.x[0], s.y[1] - s.y[0]), 0.3 * coarse, 1e-12);
 }
 
+TEST(Refinement, SplitDaughtersKeepClearOfTheParticlesThatStay) {
+  // A level-0 parent in the level-1 zone whose unturned daughter (+q, +q) would land 0.1 fine
+  // spacings from a level-1 particle already there: the pattern turns until every daughter is a
+  // quarter of the fine spacing or more from it, keeping the parent's centroid, mass and
+  // momentum; also when that particle is another rank's. With it 0.3 fine spacings off the spot,
+  // or when it splits itself (its place is vacated), the pattern stays unturned.
+  const Parameters p = default_parameters(two_zones);
+  const RefinementZones zones(p);
+  const Channel ch = build_channel(p);
+  const double fine = zones.spacing(1), q = 0.25 * zones.spacing(0);
+  const double x0 = 4.5, y0 = 0.0;  // level 1 here (the level-2 zone ends at x = 3)
+  ASSERT_EQ(zones.level_at(x0, y0), 1);
+  auto store_with = [&](double bx, double by, int level_b) {
+    ParticleStore s;
+    s.push_back(x0, y0, Kind::fluid, Wall::none, -1, 0, 0);
+    s.u.back() = 1.5;
+    s.v.back() = -0.25;
+    zones.set_resolution(s, 0, 1.0);
+    s.push_back(bx, by, Kind::fluid, Wall::none, -1, 0, 0);
+    s.level.back() = static_cast<std::int8_t>(level_b);
+    zones.set_resolution(s, 1, 1.0);
+    for (std::size_t a = 0; a < s.size(); ++a) s.id[a] = static_cast<std::int64_t>(a);
+    return s;
+  };
+  // The daughters of the parent: ids 0 and 100-102 (the parent splits first).
+  auto daughters = [](const ParticleStore& s) {
+    std::vector<std::size_t> d;
+    for (std::size_t a = 0; a < s.size(); ++a)
+      if (s.id[a] == 0 || (s.id[a] >= 100 && s.id[a] < 103)) d.push_back(a);
+    return d;
+  };
+  auto closest_to = [&](const ParticleStore& s, double bx, double by) {
+    double closest = std::numeric_limits<double>::max();
+    for (std::size_t a : daughters(s)) closest = std::min(closest, std::hypot(s.x[a] - bx, s.y[a] - by));
+    return closest / fine;
+  };
+  auto unturned = [&](const ParticleStore& s) {
+    for (std::size_t a : daughters(s))
+      if (std::fabs(std::fabs(s.x[a] - x0) - q) > 1e-15 || std::fabs(std::fabs(s.y[a] - y0) - q) > 1e-15) return false;
+    return true;
+  };
+  const double bx = x0 + q + 0.1 * fine, by = y0 + q;
+  ParticleStore plain = store_with(bx, by, 1);
+  ASSERT_EQ(split_particles(plain, zones, 1.0, 100), 1);
+  EXPECT_NEAR(closest_to(plain, bx, by), 0.1, 1e-12);  // unchecked: beside it
+  ParticleStore turned = store_with(bx, by, 1);
+  ASSERT_EQ(split_particles(turned, zones, 1.0, 100, nullptr, &ch.box), 1);
+  const double clear = closest_to(turned, bx, by);
+  std::printf("closest daughter %.3f fine spacings from the particle there (unturned 0.100)\n", clear);
+  EXPECT_GE(clear, 0.25);
+  EXPECT_FALSE(unturned(turned));
+  double mass = 0, mx = 0, my = 0, px = 0, py = 0;
+  for (std::size_t a : daughters(turned)) {
+    mass += turned.mass[a];
+    mx += turned.mass[a] * turned.x[a];
+    my += turned.mass[a] * turned.y[a];
+    px += turned.mass[a] * turned.u[a];
+    py += turned.mass[a] * turned.v[a];
+    EXPECT_NEAR(std::hypot(turned.x[a] - x0, turned.y[a] - y0), q * std::sqrt(2.0), 1e-15);
+  }
+  EXPECT_DOUBLE_EQ(mass, plain.mass[0] * 4);
+  EXPECT_NEAR(mx / mass, x0, 1e-15);
+  EXPECT_NEAR(my / mass, y0, 1e-15);
+  EXPECT_NEAR(px / mass, 1.5, 1e-15);
+  EXPECT_NEAR(py / mass, -0.25, 1e-15);
+  // The same particle on another rank.
+  ParticleStore own = store_with(bx, by, 1);
+  own.resize(1);
+  NearbyParticles other_rank;
+  other_rank.x = {bx};
+  other_rank.y = {by};
+  other_rank.level = {1};
+  ASSERT_EQ(split_particles(own, zones, 1.0, 100, nullptr, &ch.box, &other_rank), 1);
+  EXPECT_NEAR(closest_to(own, bx, by), clear, 1e-15);
+  // 0.3 fine spacings off the spot: clear as it is.
+  ParticleStore off = store_with(x0 + q + 0.3 * fine, by, 1);
+  ASSERT_EQ(split_particles(off, zones, 1.0, 100, nullptr, &ch.box), 1);
+  EXPECT_TRUE(unturned(off));
+  // A level-0 particle there splits too, so its place is no obstacle.
+  ParticleStore both = store_with(bx, by, 0);
+  ASSERT_EQ(split_particles(both, zones, 1.0, 100, nullptr, &ch.box), 2);
+  EXPECT_TRUE(unturned(both));
+}
+
 TEST(Refinement, IsolatedSplitAndMergeReturnTheParent) {
   // One particle split and merged again comes back where it was, with its velocity and mass.
   const Parameters p = default_parameters(two_zones);
