@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <optional>
 
 namespace isph {
 
@@ -13,102 +12,6 @@ namespace {
 bool wants_finer(const ParticleStore& s, std::size_t a, const RefinementZones& zones) {
   return s.kind[a] == Kind::fluid && s.level[a] < zones.level_at(s.x[a], s.y[a]);
 }
-
-// Where a particle a split or a merge places may go: no closer to any other particle than
-// `fraction` of the pair's mean spacing. A merged group's centroid keeps the first moment, but it
-// may fall next to a coarse particle already there, or to another group's centroid (groups of
-// the wider passes interleave): such a pair, ids the merges made, stood 0.022 finest spacings
-// apart past a zone's face in the graded stress suite. A quarter of the spacing refuses such
-// pairs; half refused enough groups to change the graded Poiseuille channel's lattice start (its
-// H/20 zone's profile error 1.37 times the uniform run's, against 1.17 without and 1.28 with a
-// quarter; over twenty noisy starts the three are alike). A split's daughters may likewise
-// land beside fine particles already there (the daughters of earlier splits that shifting has
-// moved), which a turn of the pattern avoids. The store is binned once; the particles merges
-// move are checked one by one at their new places.
-class Clearance {
-public:
-  static constexpr double fraction = 0.25;
-
-  Clearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box,
-            const NearbyParticles* other_ranks)
-      : zones_(zones), box_(box), cells_(box, zones.spacing(0)), owned_(s.size()), moved_flag_(s.size(), 0) {
-    // Binned together: indices from s.size() on are the other ranks' particles.
-    std::vector<double> x(s.x), y(s.y);
-    if (other_ranks) {
-      x.insert(x.end(), other_ranks->x.begin(), other_ranks->x.end());
-      y.insert(y.end(), other_ranks->y.begin(), other_ranks->y.end());
-      other_ = other_ranks;
-    }
-    cells_.bin(x, y);
-  }
-
-  /// True when (x, y), the place of a particle of `level` made from `group`, is clear of every
-  /// particle `present` (binned at construction or moved since) but those of the group.
-  bool clear(const ParticleStore& s, const std::vector<char>& present, double x, double y, int level,
-             const std::array<std::int32_t, 4>& group) const {
-    return visit_near(s, present, x, y, level, group, [](double, double) { return true; });
-  }
-
-  /// The smallest distance from (x, y) to such a particle over the least distance allowed for
-  /// the pair, at most 1 (1: clear).
-  double margin(const ParticleStore& s, const std::vector<char>& present, double x, double y, int level,
-                const std::array<std::int32_t, 4>& group) const {
-    double least_ratio = 1;
-    visit_near(s, present, x, y, level, group, [&](double r2, double least) {
-      least_ratio = std::min(least_ratio, std::sqrt(r2) / least);
-      return false;
-    });
-    return least_ratio;
-  }
-
-  /// Marks `a` as moved from the place it was binned at.
-  void moved(std::int32_t a) {
-    if (!moved_flag_[a]) moved_.push_back(a);
-    moved_flag_[a] = 1;
-  }
-
-private:
-  // Calls too_close(r2, least) for each particle closer than its least distance to (x, y)
-  // (r2 its squared distance) until it returns true; true if none returned true.
-  template <class TooClose>
-  bool visit_near(const ParticleStore& s, const std::vector<char>& present, double x, double y, int level,
-                  const std::array<std::int32_t, 4>& group, TooClose&& too_close) const {
-    auto check = [&](double bx, double by, int level_b) {
-      const double dx = box_.wrap_dx(bx - x), dy = by - y;
-      const double least = fraction * 0.5 * (zones_.spacing(level) + zones_.spacing(level_b));
-      const double r2 = dx * dx + dy * dy;
-      return r2 < least * least && too_close(r2, least);
-    };
-    auto owned_check = [&](std::int32_t b) {
-      return present[b] && std::find(group.begin(), group.end(), b) == group.end() && check(s.x[b], s.y[b], s.level[b]);
-    };
-    // fraction * the mean spacing is at most half of the coarsest spacing: one ring of cells.
-    int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
-    const int m = cells_.ring_stretches(cells_.cell_of(box_.wrap_x(x), y), 1, begin, end);
-    const auto& members = cells_.cell_particles();
-    for (int k = 0; k < m; ++k)
-      for (int j = begin[k]; j < end[k]; ++j) {
-        const std::size_t b = static_cast<std::size_t>(members[j]);
-        if (b >= owned_) {
-          const std::size_t g = b - owned_;
-          if (check(other_->x[g], other_->y[g], other_->level[g])) return false;
-        } else if (!moved_flag_[b] && owned_check(static_cast<std::int32_t>(b))) {
-          return false;
-        }
-      }
-    for (std::int32_t b : moved_)
-      if (owned_check(b)) return false;
-    return true;
-  }
-
-  const RefinementZones& zones_;
-  DomainBox box_;
-  CellList cells_;
-  std::size_t owned_;
-  const NearbyParticles* other_ = nullptr;
-  std::vector<char> moved_flag_;
-  std::vector<std::int32_t> moved_;
-};
 }  // namespace
 
 std::int64_t count_splits(const ParticleStore& s, std::size_t owned, const RefinementZones& zones) {
@@ -157,69 +60,24 @@ std::vector<std::array<double, 4>> split_velocity_gradients(const ParticleStore&
   return gradients;
 }
 
-NearbyParticles nearby_particles(const ParticleStore& s, std::size_t owned, const RefinementZones& zones) {
-  NearbyParticles nearby;
-  for (std::size_t b = owned; b < s.size(); ++b) {
-    if (wants_finer(s, b, zones)) continue;
-    nearby.x.push_back(s.x[b]);
-    nearby.y.push_back(s.y[b]);
-    nearby.level.push_back(s.level[b]);
-  }
-  return nearby;
-}
-
 std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             std::int64_t first_new_id, const std::vector<std::array<double, 4>>* gradients,
-                             const DomainBox* box, const NearbyParticles* other_ranks) {
+                             std::int64_t first_new_id, const std::vector<std::array<double, 4>>* gradients) {
   if (zones.uniform()) return 0;
   const std::size_t n = s.size();
-  // The particles that stay (every one but this pass's parents, whose places their daughters
-  // take), which the daughters keep clear of; the daughters of this pass are not checked
-  // against each other, so that the split is the same on any number of ranks.
-  std::vector<char> stays(n);
-  for (std::size_t a = 0; a < n; ++a) stays[a] = !wants_finer(s, a, zones);
-  std::optional<Clearance> clearance;
-  if (box) clearance.emplace(s, zones, *box, other_ranks);
   std::int64_t splits = 0, next_id = first_new_id;
   for (std::size_t a = 0; a < n; ++a) {
-    if (stays[a]) continue;
+    if (!wants_finer(s, a, zones)) continue;
     const double quarter = 0.25 * zones.spacing(s.level[a]);
     const double x0 = s.x[a], y0 = s.y[a], u0 = s.u[a], v0 = s.v[a];
     const double mass = s.mass[a], volume = s.volume[a];
     const std::array<double, 4> g = gradients ? gradients->at(a) : std::array<double, 4>{0, 0, 0, 0};
-    const int level = s.level[a] + 1;
-    constexpr std::array<std::array<double, 2>, 4> pattern = {{{-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
-    // The pattern turned by 15 degrees at a time (it repeats every 90): the first turn whose
-    // daughters are all clear, else the one whose closest daughter is the farthest off. A turn
-    // keeps the centroid, the second moment and, the offsets summing to zero, the momentum; the
-    // unturned pattern, first, makes the daughters of neighbouring parents a lattice.
-    constexpr int turns = 6;
-    double cos_turn = 1, sin_turn = 0;
-    if (clearance) {
-      double best_margin = -1;
-      for (int k = 0; k < turns && best_margin < 1; ++k) {
-        const double angle = k * (0.5 * M_PI / turns), c = k ? std::cos(angle) : 1.0, sn = k ? std::sin(angle) : 0.0;
-        double margin = 1;
-        for (int d = 0; d < 4 && margin > best_margin; ++d) {
-          const double dx = quarter * (pattern[d][0] * c - pattern[d][1] * sn);
-          const double dy = quarter * (pattern[d][0] * sn + pattern[d][1] * c);
-          margin = std::min(margin, clearance->margin(s, stays, box->wrap_x(x0 + dx), y0 + dy, level,
-                                                     {static_cast<std::int32_t>(a), -1, -1, -1}));
-        }
-        if (margin > best_margin) {
-          best_margin = margin;
-          cos_turn = c;
-          sin_turn = sn;
-        }
-      }
-    }
-    s.level[a] = static_cast<std::int8_t>(level);
+    s.level[a] = static_cast<std::int8_t>(s.level[a] + 1);
     zones.set_resolution(s, a, density);  // h of the finer level
     s.mass[a] = 0.25 * mass;              // quarters of the parent's own mass and volume, which
     s.volume[a] = 0.25 * volume;          // are the level's unless it absorbed a stray
+    constexpr std::array<std::array<double, 2>, 4> pattern = {{{-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
     auto place = [&](std::size_t b, int d) {
-      const double dx = quarter * (pattern[d][0] * cos_turn - pattern[d][1] * sin_turn);
-      const double dy = quarter * (pattern[d][0] * sin_turn + pattern[d][1] * cos_turn);
+      const double dx = pattern[d][0] * quarter, dy = pattern[d][1] * quarter;
       s.x[b] = x0 + dx;
       s.y[b] = y0 + dy;
       s.u[b] = u0 + (g[0] * dx + g[1] * dy);
@@ -248,6 +106,78 @@ bool keep_nearest(std::vector<std::pair<double, Index>>& pool, std::size_t n) {
   return true;
 }
 
+// Where a merged particle may go: no closer to any other particle than `fraction` of the
+// pair's mean spacing. The group's centroid keeps the first moment, but it may fall next to a
+// coarse particle already there, or to another group's centroid (groups of the wider passes
+// interleave): such a pair, ids the merges made, stood 0.022 finest spacings apart past a
+// zone's face in the graded stress suite. A quarter of the spacing refuses such pairs; half
+// refused enough groups to change the graded Poiseuille channel's lattice start (its H/20 zone's
+// profile error 1.37 times the uniform run's, against 1.17 without and 1.28 with a quarter;
+// over twenty noisy starts the three are alike). The store is binned once; the particles
+// merges move are checked one by one at their new places.
+class MergeClearance {
+public:
+  static constexpr double fraction = 0.25;
+
+  MergeClearance(const ParticleStore& s, const RefinementZones& zones, const DomainBox& box,
+                 const NearbyParticles* other_ranks)
+      : zones_(zones), box_(box), cells_(box, zones.spacing(0)), owned_(s.size()), moved_flag_(s.size(), 0) {
+    // Binned together: indices from s.size() on are the other ranks' particles.
+    std::vector<double> x(s.x), y(s.y);
+    if (other_ranks) {
+      x.insert(x.end(), other_ranks->x.begin(), other_ranks->x.end());
+      y.insert(y.end(), other_ranks->y.begin(), other_ranks->y.end());
+      other_ = other_ranks;
+    }
+    cells_.bin(x, y);
+  }
+
+  /// True when (x, y), the place of a particle of `level` merged from `group`, is clear of
+  /// every particle kept but those of the group.
+  bool clear(const ParticleStore& s, const std::vector<char>& keep, double x, double y, int level,
+             const std::array<std::int32_t, 4>& group) const {
+    auto too_close = [&](double bx, double by, int level_b) {
+      const double dx = box_.wrap_dx(bx - x), dy = by - y;
+      const double least = fraction * 0.5 * (zones_.spacing(level) + zones_.spacing(level_b));
+      return dx * dx + dy * dy < least * least;
+    };
+    auto owned_too_close = [&](std::int32_t b) {
+      return keep[b] && std::find(group.begin(), group.end(), b) == group.end() && too_close(s.x[b], s.y[b], s.level[b]);
+    };
+    // fraction * the mean spacing is at most half of the coarsest spacing: one ring of cells.
+    int begin[CellList::max_ring_stretches], end[CellList::max_ring_stretches];
+    const int m = cells_.ring_stretches(cells_.cell_of(box_.wrap_x(x), y), 1, begin, end);
+    const auto& members = cells_.cell_particles();
+    for (int k = 0; k < m; ++k)
+      for (int j = begin[k]; j < end[k]; ++j) {
+        const std::size_t b = static_cast<std::size_t>(members[j]);
+        if (b >= owned_) {
+          const std::size_t g = b - owned_;
+          if (too_close(other_->x[g], other_->y[g], other_->level[g])) return false;
+        } else if (!moved_flag_[b] && owned_too_close(static_cast<std::int32_t>(b))) {
+          return false;
+        }
+      }
+    for (std::int32_t b : moved_)
+      if (owned_too_close(b)) return false;
+    return true;
+  }
+
+  /// Marks `a` as moved from the place it was binned at.
+  void moved(std::int32_t a) {
+    if (!moved_flag_[a]) moved_.push_back(a);
+    moved_flag_[a] = 1;
+  }
+
+private:
+  const RefinementZones& zones_;
+  DomainBox box_;
+  CellList cells_;
+  std::size_t owned_;
+  const NearbyParticles* other_ = nullptr;
+  std::vector<char> moved_flag_;
+  std::vector<std::int32_t> moved_;
+};
 
 // The mass-weighted centroid of `group`, across the seam.
 std::array<double, 2> group_centroid(const ParticleStore& s, const std::array<std::int32_t, 4>& group,
@@ -296,12 +226,12 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
 // from the bottom, left to right in a row), so that each group's first member is its lower-left
 // one: it takes, of its eight nearest unclaimed members within `reach` coarse spacings, the
 // three that make the most compact group (the least sum of squared distances from the group's
-// centroid) whose centroid is clear (Clearance), if that group is no more spread than
+// centroid) whose centroid is clear (MergeClearance), if that group is no more spread than
 // `spread_factor` squares of the fine spacing.
 std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> members, int level,
                                  double reach, double spread_factor, const RefinementZones& zones,
                                  double density, const DomainBox& box, std::vector<char>& keep,
-                                 Clearance& clearance, std::vector<std::int32_t>& survivors) {
+                                 MergeClearance& clearance, std::vector<std::int32_t>& survivors) {
   const double fine = zones.spacing(level), coarse = reach * zones.spacing(level - 1);
   const double most_spread = spread_factor * (2 * fine * fine);  // a square of side s: 4 (s / sqrt 2)^2 = 2 s^2
   std::sort(members.begin(), members.end(), [&](std::int32_t a, std::int32_t b) {
@@ -482,7 +412,7 @@ std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, dou
   std::int64_t merges = 0;
   std::vector<char> keep(s.size(), 1);
   std::vector<std::int32_t> survivors;  // merged particles and the strays' receivers
-  Clearance clearance(s, zones, box, other_ranks);
+  MergeClearance clearance(s, zones, box, other_ranks);
   for (int level = zones.levels(); level >= 1; --level) {
     std::vector<std::int32_t> candidates;
     for (std::size_t a = 0; a < s.size(); ++a)

@@ -3,10 +3,7 @@
 // Split (after Vacondio et al. 2013 and Hu et al. 2019, the square pattern of Feldman & Bonet
 // 2007 in 2-D): a fluid particle of level l whose position lies in a zone of a finer level is
 // replaced by four daughters of level l + 1 at its position +-(dr_l / 4, dr_l / 4), the
-// centres of the four quarters of its square (the square turned by a multiple of 15 degrees
-// where a daughter would land closer to a particle that stays than a quarter of their mean
-// spacing: the first turn that clears them all, else the one whose closest daughter is the
-// farthest off), each with a quarter of its mass and volume, its
+// centres of the four quarters of its square, each with a quarter of its mass and volume, its
 // pressure, h_(l+1) = h_l / 2, and the parent's velocity extended linearly to its place,
 // u_d = u_a + (grad u)_a (r_d - r_a), with the gradient from a least-squares fit to the fluid
 // within the parent's support (split_velocity_gradients): the parent's own velocity would be
@@ -70,27 +67,21 @@ std::vector<std::array<double, 4>> split_velocity_gradients(const ParticleStore&
                                                             const RefinementZones& zones, const CellList& cells,
                                                             const DomainBox& box, double support_over_h);
 
+/// Splits those particles once (one level); daughters get ids first_new_id, first_new_id + 1, ...
+/// in particle order and are appended after the owned particles (the store must hold no
+/// ghosts). With `gradients` (one per particle, split_velocity_gradients) the daughters'
+/// velocities are the parent's extended linearly; without, the parent's. Returns the number
+/// of parents split.
+std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, double density,
+                             std::int64_t first_new_id,
+                             const std::vector<std::array<double, 4>>* gradients = nullptr);
+
 /// Places and levels of the other ranks' particles near this rank's slab faces (its ghosts at
-/// adaptation time) that do not split now: daughters and merged particles keep clear of them too.
+/// adaptation time): merged particles keep clear of them too.
 struct NearbyParticles {
   std::vector<double> x, y;
   std::vector<std::int8_t> level;
 };
-
-/// The particles of `s` from `owned` on (the ghosts) that do not split now.
-NearbyParticles nearby_particles(const ParticleStore& s, std::size_t owned, const RefinementZones& zones);
-
-/// Splits those particles once (one level); daughters get ids first_new_id, first_new_id + 1, ...
-/// in particle order and are appended after the owned particles (the store must hold no
-/// ghosts). With `gradients` (one per particle, split_velocity_gradients) the daughters'
-/// velocities are the parent's extended linearly; without, the parent's. With `box` the
-/// pattern is turned where a daughter would land beside a particle that stays (see above),
-/// `other_ranks` (if given) included; without, it is never turned (the initial lattice).
-/// Returns the number of parents split.
-std::int64_t split_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             std::int64_t first_new_id,
-                             const std::vector<std::array<double, 4>>* gradients = nullptr,
-                             const DomainBox* box = nullptr, const NearbyParticles* other_ranks = nullptr);
 
 /// Merges groups of four (see above) among the particles of the store (no ghosts), finest
 /// level first, and with StrayRule::absorb lets the coarser fluid absorb the strays (see

@@ -347,28 +347,22 @@ void Integrator::adapt_resolution() {
     const std::int64_t first_new_id = static_cast<std::int64_t>(decomposition_.max(static_cast<double>(largest_id))) +
                                       1 + 3 * decomposition_.exclusive_sum(local);
     // The daughters' velocities from the parents' velocity gradients, fitted with the other
-    // ranks' particles near the slab faces present (ghosts), as one rank would fit them; the
-    // daughters keep clear of those ghosts too.
+    // ranks' particles near the slab faces present (ghosts), as one rank would fit them.
     const std::size_t owned = particles_.size();
-    const bool fit = params_.refinement.resampling == Resampling::projected;
     std::vector<std::array<double, 4>> gradients(owned, std::array<double, 4>{0, 0, 0, 0});
-    NearbyParticles other_ranks;
-    if (fit || decomposition_.distributed()) {
+    if (params_.refinement.resampling == Resampling::projected) {
       std::vector<std::int32_t> no_columns(owned, -1);
       decomposition_.adopt(particles_);  // the daughters of an earlier pass are owned
       decomposition_.exchange_ghosts(particles_, no_columns);
-      if (fit) {
-        cells_.bin(particles_.x, particles_.y);
-        gradients = split_velocity_gradients(particles_, owned, zones_, cells_, channel_.box, kernel_.support_over_h());
-      }
-      if (decomposition_.distributed()) other_ranks = nearby_particles(particles_, owned, zones_);
+      cells_.bin(particles_.x, particles_.y);
+      gradients = split_velocity_gradients(particles_, owned, zones_, cells_, channel_.box, kernel_.support_over_h());
       decomposition_.drop_ghosts(particles_);
     }
     for (std::size_t a = 0; a < owned; ++a)
       if (particles_.kind[a] == Kind::fluid && particles_.level[a] < zones_.level_at(particles_.x[a], particles_.y[a]))
         resampled.push_back(particles_.id[a]);  // a parent, first of its daughters
     for (std::int64_t d = 0; d < 3 * local; ++d) resampled.push_back(first_new_id + d);
-    split_particles(particles_, zones_, density_, first_new_id, &gradients, &channel_.box, &other_ranks);
+    split_particles(particles_, zones_, density_, first_new_id, &gradients);
     report_.splits += decomposition_.sum(local);
   }
   // The other ranks' particles near the slab faces, which merged particles keep clear of.
@@ -378,7 +372,9 @@ void Integrator::adapt_resolution() {
     std::vector<std::int32_t> no_columns(owned, -1);
     decomposition_.adopt(particles_);  // the daughters are owned
     decomposition_.exchange_ghosts(particles_, no_columns);
-    other_ranks = nearby_particles(particles_, owned, zones_);
+    other_ranks.x.assign(particles_.x.begin() + owned, particles_.x.end());
+    other_ranks.y.assign(particles_.y.begin() + owned, particles_.y.end());
+    other_ranks.level.assign(particles_.level.begin() + owned, particles_.level.end());
     decomposition_.drop_ghosts(particles_);
   }
   std::int64_t absorbed = 0;
