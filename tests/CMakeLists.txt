@@ -24,6 +24,7 @@ add_executable(isph_tests
   validation/test_poiseuille.cpp
   validation/test_hydrostatic.cpp
   validation/test_time_integration.cpp
+  validation/test_adaptation.cpp
 )
 target_link_libraries(isph_tests PRIVATE isph_core isph_post GTest::gtest)
 target_include_directories(isph_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -32,7 +33,7 @@ include(GoogleTest)
 # One binary, three labels by test suite: `ctest -L unit` (operators, solver pieces, input),
 # `-L regression` (stored baselines, exact restarts), `-L validation` (analytic solutions).
 set(isph_regression_suites "Cylinder.*:Restart.*")
-set(isph_validation_suites "Poiseuille.*:PositionUpdate.*:Hydrostatic.*:TimeIntegration.*")
+set(isph_validation_suites "Poiseuille.*:PositionUpdate.*:Hydrostatic.*:TimeIntegration.*:Adaptation.*")
 gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${isph_regression_suites}:${isph_validation_suites}"
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS unit)
 gtest_discover_tests(isph_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${isph_regression_suites}"

@@ -183,8 +183,8 @@ void append_refinement_keys(std::vector<KeySpec>& t) {
                        "half cell then shrinks with the spacing, doc/refinement.md)"));
   t.push_back(enum_key("refinement", "resampling", &P::refinement, &RefinementParams::resampling, Resampling::projected,
                        "the velocity across splits and merges: 'projected' (daughters on the parent's "
-                       "linear velocity field, then the new particles' divergence projected out before "
-                       "the step) or 'plain' (the parent's velocity; the step's own projection removes "
+                       "linear velocity field, then the change the splits and merges made to div u "
+                       "projected out before the step) or 'plain' (the parent's velocity; the step's own projection removes "
                        "the divergence, with a pressure pulse; doc/refinement.md)"));
   t.push_back(enum_key("refinement", "strays", &P::refinement, &RefinementParams::strays, StrayRule::wait,
                        "a fine particle more than two coarse spacings out of its zone with no three "

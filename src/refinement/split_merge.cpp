@@ -197,7 +197,7 @@ std::array<double, 2> group_centroid(const ParticleStore& s, const std::array<st
 void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int level,
                  const RefinementZones& zones, double density, const DomainBox& box, std::vector<char>& keep) {
   const std::int32_t a = group[0];
-  double mass = 0, volume = 0, mu = 0, mv = 0, mp = 0;
+  double mass = 0, volume = 0, mu = 0, mv = 0, mp = 0, volume_rate = 0;
   std::int64_t id = s.id[a];
   for (std::int32_t b : group) {
     const double m = s.mass[b];
@@ -206,6 +206,7 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
     mu += m * s.u[b];
     mv += m * s.v[b];
     mp += m * s.p[b];
+    volume_rate += s.volume[b] * s.divergence_before_resampling[b];
     id = std::min(id, s.id[b]);
   }
   const std::array<double, 2> centroid = group_centroid(s, group, box);
@@ -214,6 +215,7 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
   s.u[a] = mu / mass;
   s.v[a] = mv / mass;
   s.p[a] = mp / mass;
+  s.divergence_before_resampling[a] = volume_rate / volume;
   s.id[a] = id;
   s.level[a] = static_cast<std::int8_t>(level - 1);
   zones.set_resolution(s, a, density);  // h of the coarser level
@@ -231,7 +233,7 @@ void merge_group(ParticleStore& s, const std::array<std::int32_t, 4>& group, int
 std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> members, int level,
                                  double reach, double spread_factor, const RefinementZones& zones,
                                  double density, const DomainBox& box, std::vector<char>& keep,
-                                 MergeClearance& clearance, std::vector<std::int32_t>& survivors) {
+                                 MergeClearance& clearance) {
   const double fine = zones.spacing(level), coarse = reach * zones.spacing(level - 1);
   const double most_spread = spread_factor * (2 * fine * fine);  // a square of side s: 4 (s / sqrt 2)^2 = 2 s^2
   std::sort(members.begin(), members.end(), [&](std::int32_t a, std::int32_t b) {
@@ -294,7 +296,6 @@ std::int64_t merge_in_scan_order(ParticleStore& s, std::vector<std::int32_t> mem
     if (!chosen) continue;  // waits for the next adaptation, when the particles have moved
     merge_group(s, chosen->group, level, zones, density, box, keep);
     clearance.moved(a);
-    survivors.push_back(a);
     claimed[i] = claimed[chosen->picked[0]] = claimed[chosen->picked[1]] = claimed[chosen->picked[2]] = 1;
     ++merges;
   }
@@ -329,7 +330,7 @@ bool barycentric_of_origin(const double px[3], const double py[3], double w[3]) 
 // mass takes no more. A stray with no such triangle (at a plate, between ranks) waits.
 std::int64_t absorb_strays(ParticleStore& s, const std::vector<std::int32_t>& left, int level,
                            const RefinementZones& zones, double density, const DomainBox& box,
-                           std::vector<char>& keep, std::vector<std::int32_t>& receivers) {
+                           std::vector<char>& keep) {
   constexpr double band_spacings = 2.0, most_mass_over_level = 1.5;
   constexpr std::size_t nearest = 8;
   const double partner_reach = band_spacings * zones.spacing(level - 1);
@@ -393,9 +394,12 @@ std::int64_t absorb_strays(ParticleStore& s, const std::vector<std::int32_t>& le
       s.u[b] = (s.mass[b] * s.u[b] + given * s.u[a]) / mass;
       s.v[b] = (s.mass[b] * s.v[b] + given * s.v[a]) / mass;
       s.p[b] = (s.mass[b] * s.p[b] + given * s.p[a]) / mass;
-      s.volume[b] += shares[k] * s.volume[a];
+      const double given_volume = shares[k] * s.volume[a];
+      s.divergence_before_resampling[b] =
+          (s.volume[b] * s.divergence_before_resampling[b] + given_volume * s.divergence_before_resampling[a]) /
+          (s.volume[b] + given_volume);
+      s.volume[b] += given_volume;
       s.mass[b] = mass;
-      receivers.push_back(b);
     }
     keep[a] = 0;
     ++absorbed;
@@ -405,13 +409,12 @@ std::int64_t absorb_strays(ParticleStore& s, const std::vector<std::int32_t>& le
 }  // namespace
 
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             const DomainBox& box, std::vector<std::int64_t>* merged_ids, StrayRule strays,
+                             const DomainBox& box, StrayRule strays,
                              std::int64_t* absorbed, const NearbyParticles* other_ranks) {
   if (absorbed) *absorbed = 0;
   if (zones.uniform()) return 0;
   std::int64_t merges = 0;
   std::vector<char> keep(s.size(), 1);
-  std::vector<std::int32_t> survivors;  // merged particles and the strays' receivers
   MergeClearance clearance(s, zones, box, other_ranks);
   for (int level = zones.levels(); level >= 1; --level) {
     std::vector<std::int32_t> candidates;
@@ -425,21 +428,15 @@ std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, dou
       return left;
     };
     // Compact groups first; then the candidates left, with more reach and spread allowed.
-    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep, clearance, survivors);
+    merges += merge_in_scan_order(s, candidates, level, 1.0, 2.0, zones, density, box, keep, clearance);
     const std::vector<std::int32_t> second = still_waiting(candidates);
-    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep, clearance, survivors);
+    merges += merge_in_scan_order(s, second, level, 1.5, 4.0, zones, density, box, keep, clearance);
     const std::vector<std::int32_t> third = still_waiting(second);
-    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep, clearance, survivors);
+    merges += merge_in_scan_order(s, third, level, 2.0, 16.0, zones, density, box, keep, clearance);
     if (strays == StrayRule::absorb) {
-      const std::int64_t n = absorb_strays(s, still_waiting(third), level, zones, density, box, keep, survivors);
+      const std::int64_t n = absorb_strays(s, still_waiting(third), level, zones, density, box, keep);
       if (absorbed) *absorbed += n;
     }
-  }
-  if (merged_ids) {
-    std::sort(survivors.begin(), survivors.end());
-    survivors.erase(std::unique(survivors.begin(), survivors.end()), survivors.end());
-    for (std::int32_t a : survivors)
-      if (keep[a]) merged_ids->push_back(s.id[a]);  // a survivor merged again later is a daughter no more
   }
   if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
     s.compact(keep);

@@ -86,12 +86,10 @@ struct NearbyParticles {
 /// Merges groups of four (see above) among the particles of the store (no ghosts), finest
 /// level first, and with StrayRule::absorb lets the coarser fluid absorb the strays (see
 /// above) after each level's groups; the store is compacted. Returns the number of merged
-/// groups; `merged_ids` (if given) receives the ids of the merged particles and of the
-/// strays' receivers, `absorbed` the number of strays absorbed; `other_ranks` (if given)
+/// groups; `absorbed` (if given) receives the number of strays absorbed; `other_ranks` (if given)
 /// holds the other ranks' particles a merged particle must keep clear of.
 std::int64_t merge_particles(ParticleStore& s, const RefinementZones& zones, double density,
-                             const DomainBox& box, std::vector<std::int64_t>* merged_ids = nullptr,
-                             StrayRule strays = StrayRule::wait, std::int64_t* absorbed = nullptr,
+                             const DomainBox& box, StrayRule strays = StrayRule::wait, std::int64_t* absorbed = nullptr,
                              const NearbyParticles* other_ranks = nullptr);
 
 }  // namespace isph

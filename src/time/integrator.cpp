@@ -306,6 +306,8 @@ void Integrator::exchange_halo() {
     replay_start_->step_state = state_;
   }
   if (renumber) rebalance_slabs();
+  if (renumber && !zones_.uniform() && params_.refinement.resampling == Resampling::projected)
+    keep_divergence_before_resampling();
   if (renumber) adapt_resolution();
   if (renumber) decomposition_.migrate(particles_);
   if (state_.step % params_.time.sort_interval == 0) {
@@ -332,11 +334,23 @@ void Integrator::rebalance_slabs() {
   if (report_.rebalanced) ++slab_recuts_;
 }
 
+// The divergence of u^n on the particles as they stand, before splits and merges change them,
+// on the positions the step's source uses (the step before's dt: this step's is not chosen
+// yet; project_resampled_velocity takes the same shift).
+void Integrator::keep_divergence_before_resampling() {
+  const std::size_t owned = decomposition_.owned();
+  std::vector<std::int32_t> no_columns(owned, -1);
+  decomposition_.exchange_ghosts(particles_, no_columns);
+  find_neighbours();
+  resampling_shift_time_ = divergence_shift_ * dt_;
+  divergence_of(particles_.u, particles_.v, 0.0, 0.0, &particles_.u, &particles_.v, resampling_shift_time_);
+  std::copy(divergence_.begin(), divergence_.begin() + owned, particles_.divergence_before_resampling.begin());
+  decomposition_.drop_ghosts(particles_);
+}
+
 void Integrator::adapt_resolution() {
   report_.splits = report_.merges = 0;
-  resampled_ids_.clear();
   if (zones_.uniform()) return;
-  std::vector<std::int64_t> resampled;  // this rank's daughters and merged particles
   // One level per pass, so a particle that crossed two zone faces since the last adaptation
   // (the transition bands make that rare) splits twice.
   for (int pass = 0; pass < zones_.levels(); ++pass) {
@@ -358,10 +372,6 @@ void Integrator::adapt_resolution() {
       gradients = split_velocity_gradients(particles_, owned, zones_, cells_, channel_.box, kernel_.support_over_h());
       decomposition_.drop_ghosts(particles_);
     }
-    for (std::size_t a = 0; a < owned; ++a)
-      if (particles_.kind[a] == Kind::fluid && particles_.level[a] < zones_.level_at(particles_.x[a], particles_.y[a]))
-        resampled.push_back(particles_.id[a]);  // a parent, first of its daughters
-    for (std::int64_t d = 0; d < 3 * local; ++d) resampled.push_back(first_new_id + d);
     split_particles(particles_, zones_, density_, first_new_id, &gradients);
     report_.splits += decomposition_.sum(local);
   }
@@ -378,11 +388,8 @@ void Integrator::adapt_resolution() {
     decomposition_.drop_ghosts(particles_);
   }
   std::int64_t absorbed = 0;
-  report_.merges = decomposition_.sum(merge_particles(particles_, zones_, density_, channel_.box, &resampled,
-                                                      params_.refinement.strays, &absorbed, &other_ranks));
+  report_.merges = decomposition_.sum(merge_particles(particles_, zones_, density_, channel_.box, params_.refinement.strays, &absorbed, &other_ranks));
   absorbed_strays_ += decomposition_.sum(absorbed);
-  resampled_ids_ = decomposition_.all_gather(resampled);
-  std::sort(resampled_ids_.begin(), resampled_ids_.end());
   particles_.refresh_owner_indices();
   decomposition_.adopt(particles_);
   global_counts_[static_cast<int>(Kind::fluid)] =
@@ -647,21 +654,16 @@ void Integrator::subtract_pressure_gradient(const std::vector<double>& q) {
 void Integrator::project_resampled_velocity() {
   const std::vector<double> flow_pressure = particles_.p;  // owned and ghosts
   const SolveStats step_stats = report_.ppe;
-  // The source: the divergence of u^n where the particles changed (the new particles and their
-  // neighbours). Elsewhere it is the divergence left by the last step's motion, which the
-  // step's own projection removes as on every step (projected here, the step's pressure loses
-  // that part, and the body's drag jumps instead).
-  auto resampled = [&](std::size_t a) {
-    return std::binary_search(resampled_ids_.begin(), resampled_ids_.end(), particles_.id[a]);
-  };
+  // The source: what the splits and merges changed of div u^n (zero away from the new
+  // particles, to round-off). The divergence the last step's motion left is the step's own
+  // projection's to remove, as on every step: taken here, the step's pressure would lose that
+  // part; near the zone faces it has a net sign (the faces' flux), and the projection would
+  // carry that volume from the split faces to the merge faces, the step's pressure back again
+  // as a channel-wide ramp the body's drag feels at every adaptation step.
   const std::size_t owned = decomposition_.owned();
-  divergence_of(particles_.u, particles_.v, 0.0, 0.0);
+  divergence_of(particles_.u, particles_.v, 0.0, 0.0, &particles_.u, &particles_.v, resampling_shift_time_);
 #pragma omp parallel for schedule(static)
-  for (std::size_t a = 0; a < owned; ++a) {
-    bool near = resampled(a);
-    for (std::int64_t k = neighbours_.offset[a]; k < neighbours_.offset[a + 1] && !near; ++k) near = resampled(neighbours_.index[k]);
-    if (!near) divergence_[a] = 0;
-  }
+  for (std::size_t a = 0; a < owned; ++a) divergence_[a] -= particles_.divergence_before_resampling[a];
   assemble_pressure(0.0, 0.0);
   std::fill(particles_.p.begin(), particles_.p.end(), 0.0);  // no warm start: q is not p
   solve_pressure();

@@ -166,13 +166,12 @@ private:
   // force F_e = body_force
   void assemble_pressure(double body_force_x, double body_force_y);
   void solve_pressure();    // BiCGSTAB + BoomerAMG; dummies from their edge particle (2.3)
-  // After splits and merges (graded runs): the velocity field, divergence-free on the particles
-  // it was projected on, is projected onto the new ones, u^n -= dt grad q / rho with
-  // lap q = rho div u^n / dt (Eqs. 7, 8 with F_e = 0), the source kept only at the new
-  // particles and their neighbours; q is no pressure of the flow and is dropped. Without it the
-  // step's own projection removes the resampling divergence, and its pressure carries a pulse
-  // that the body feels (studies/resampling_pulse: the graded Re = 20 circle's largest Cd jump
-  // 0.34 plain, 0.041 projected).
+  // After splits and merges (graded runs): u^n -= dt grad q / rho with lap q = rho S / dt
+  // (Eqs. 7, 8 with F_e = 0), S the change the splits and merges made to div u^n (on the
+  // particles before them: keep_divergence_before_resampling); q is no pressure of the flow and
+  // is dropped. Without it the step's own projection removes the resampling divergence, and its
+  // pressure carries a pulse that the body feels (studies/resampling_pulse: on the D/80 square
+  // a median Cd jump of 2.6 at the adaptation steps plain, 0.027 projected).
   void project_resampled_velocity();
   // ppe.projection_sweeps further projections of u^{n+1} (explicit Euler), their q added to p;
   // false if a solve did not converge
@@ -187,6 +186,7 @@ private:
   void shift_particles();   // Xu et al. (2009) Eq. 23-24 when scheme.shifting asks for it
   // Part of exchange_halo: splits and merges (refinement/split_merge.hpp) where particles have
   // crossed into a zone of another level, at the steps that renumber the PPE rows anyway.
+  void keep_divergence_before_resampling();  // div u^n on the particles before adaptation
   void adapt_resolution();
   // Part of exchange_halo: with MPI ranks, re-cuts the slabs into equal shares of the last
   // neighbour list's pairs when the largest rank's share passes run.rebalance_threshold times
@@ -207,7 +207,7 @@ private:
   RefinementZones zones_;
   int slab_recuts_ = 0;
   std::int64_t absorbed_strays_ = 0;
-  std::vector<std::int64_t> resampled_ids_;  // the last adaptation's new particles (all ranks), sorted
+  double resampling_shift_time_ = 0;  // the displacement time of div u^n before and after resampling
   Channel channel_;
   ParticleStore& particles_;
   std::optional<SurfaceForce> surface_force_;  // with a body

@@ -111,6 +111,7 @@ TEST(Refinement, BadZonesAreRefusedAtTheirKey) {
 namespace {
 struct Totals {
   double mass = 0, px = 0, py = 0, volume = 0;
+  double volume_rate = 0;  // sum of V div u before the resampling (what merges must keep)
 };
 Totals totals(const ParticleStore& s) {
   Totals t;
@@ -119,6 +120,7 @@ Totals totals(const ParticleStore& s) {
     t.px += s.mass[a] * s.u[a];
     t.py += s.mass[a] * s.v[a];
     t.volume += s.volume[a];
+    t.volume_rate += s.volume[a] * s.divergence_before_resampling[a];
   }
   return t;
 }
@@ -248,7 +250,7 @@ TEST(Refinement, MergedParticlesKeepClearOfTheirNeighbours) {
     zones.set_resolution(own, own.size() - 1, 1.0);
   }
   ParticleStore own_alone = own;
-  EXPECT_EQ(merge_particles(own, none, 1.0, ch.box, nullptr, StrayRule::wait, nullptr, &other_rank), 0);
+  EXPECT_EQ(merge_particles(own, none, 1.0, ch.box, StrayRule::wait, nullptr, &other_rank), 0);
   EXPECT_EQ(merge_particles(own_alone, none, 1.0, ch.box), 1);  // with nothing beside it
   s.x[0] = 1.0 - 0.1 * coarse;  // the square's centroid 0.3 coarse spacings away
   EXPECT_EQ(merge_particles(s, none, 1.0, ch.box), 1);
@@ -306,6 +308,7 @@ TEST(Refinement, AbsorbedStraysKeepMassMomentumAndCentroid) {
     s.u.back() = speed(rng);
     s.v.back() = speed(rng);
     s.p.back() = speed(rng);
+    s.divergence_before_resampling.back() = speed(rng);
     s.level.back() = static_cast<std::int8_t>(level);
     zones.set_resolution(s, s.size() - 1, 1.0);
   };
@@ -328,12 +331,11 @@ TEST(Refinement, AbsorbedStraysKeepMassMomentumAndCentroid) {
 
   ParticleStore waiting = start;
   std::int64_t absorbed = -1;
-  EXPECT_EQ(merge_particles(waiting, none, 1.0, ch.box, nullptr, StrayRule::wait, &absorbed), 1);
+  EXPECT_EQ(merge_particles(waiting, none, 1.0, ch.box, StrayRule::wait, &absorbed), 1);
   EXPECT_EQ(absorbed, 0);
   EXPECT_EQ(waiting.size(), start.size() - 3);  // the lone four and the group's one level-1 stay
 
-  std::vector<std::int64_t> receivers;
-  EXPECT_EQ(merge_particles(s, none, 1.0, ch.box, &receivers, StrayRule::absorb, &absorbed), 1);
+  EXPECT_EQ(merge_particles(s, none, 1.0, ch.box, StrayRule::absorb, &absorbed), 1);
   EXPECT_EQ(absorbed, 5);
   ASSERT_EQ(s.size(), 72u);
   const double ladder_mass = zones.spacing(0) * zones.spacing(0);
@@ -343,12 +345,11 @@ TEST(Refinement, AbsorbedStraysKeepMassMomentumAndCentroid) {
     EXPECT_LE(s.mass[a], 1.5 * ladder_mass);
     EXPECT_NEAR(s.volume[a], s.mass[a], 1e-15);  // density 1
   }
-  EXPECT_GE(receivers.size(), 3u);
-  EXPECT_LE(receivers.size(), 16u);  // three a stray, the merged particle gone into others
   const Totals after = totals(s);
   const std::array<double, 2> centroid_after = first_moments(s);
   EXPECT_NEAR(after.mass, before.mass, 1e-14 * before.mass);
   EXPECT_NEAR(after.volume, before.volume, 1e-14 * before.volume);
+  EXPECT_NEAR(after.volume_rate, before.volume_rate, 1e-14 * before.volume);
   EXPECT_NEAR(after.px, before.px, 1e-14 * before.mass);
   EXPECT_NEAR(after.py, before.py, 1e-14 * before.mass);
   EXPECT_NEAR(centroid_after[0], centroid_before[0], 1e-14 * before.mass);
@@ -367,7 +368,7 @@ TEST(Refinement, AbsorbedStraysKeepMassMomentumAndCentroid) {
   ParticleStore edge = start;
   edge.x[72] = 0.02;
   edge.y[72] = -0.38;
-  EXPECT_EQ(merge_particles(edge, none, 1.0, ch.box, nullptr, StrayRule::absorb, &absorbed), 1);
+  EXPECT_EQ(merge_particles(edge, none, 1.0, ch.box, StrayRule::absorb, &absorbed), 1);
   EXPECT_EQ(absorbed, 4);
   EXPECT_EQ(edge.size(), 73u);
 }
