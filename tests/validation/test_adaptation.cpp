@@ -5,8 +5,8 @@
 // must be no larger at those steps than between them: a projection that took more than the
 // resampling's own change of div u (the divergence the faces carry between adaptations has a
 // net sign) moved that volume from the split faces to the merge faces and the step's pressure
-// back again, and the drag fell by a quarter at every adaptation step on the D/80 square
-// (doc/refinement.md, "Resampling the velocity").
+// back again, and the drag fell by more than a quarter at every adaptation step on the D/80
+// square (doc/refinement.md, "Resampling the velocity").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -54,6 +54,7 @@ TEST(Adaptation, DragJumpsNoMoreAtAdaptationStepsThanBetweenThem) {
               at.size(), at_median, *std::max_element(at.begin(), at.end()), between_median,
               *std::max_element(between.begin(), between.end()));
   // Measured median 0.073 at the adaptation steps against 0.050 between; with the projection
-  // of div u^n itself near the new particles, 0.66 against 0.055.
+  // of div u^n itself near the new particles (a build of 8300f1d), 0.66 against 0.055
+  // (doc/refinement.md, "Resampling the velocity", names the command).
   EXPECT_LT(at_median, 2.0 * between_median);
 }
