@@ -34,7 +34,7 @@ TEST(Adaptation, DragJumpsNoMoreAtAdaptationStepsThanBetweenThem) {
       "refinement.level1_y_max=1.5",  "refinement.level2_x_min=-1.0", "refinement.level2_x_max=1.6",
       "refinement.level2_y_min=-1.0", "refinement.level2_y_max=1.0",  "refinement.level3_x_min=0",
       "refinement.level3_x_max=0",    "refinement.level3_y_min=0",    "refinement.level3_y_max=0",
-      "time.initial_velocity=poiseuille"};
+      "time.initial_velocity=poiseuille", "refinement.strays=wait"};  // the resampling alone
   Simulation sim(load_parameters(ISPH_SOURCE_DIR "/input/square_re100_graded.nml", keys), MPI_COMM_WORLD);
   std::vector<double> cd;
   std::vector<bool> adapted;
