@@ -19,7 +19,7 @@ ISPH_BUILD="$build" timeout 900 "${study[@]}" >"$work/log" 2>&1 ||
 md=$work/study/shedding_error_vs_time.md
 [ -s "$md" ] && [ -s "$work/study/shedding_error_vs_time.csv" ] || { echo "FAIL: no table"; cat "$work/log"; exit 1; }
 grep -q "^| uniform0.1 | modern | 0.2 | D/10 | [0-9]" "$md" || { echo "FAIL: no row for the uniform layout"; fail=1; }
-grep -q "^| graded1, strays wait | modern | 0.2 | D/20 | [0-9]" "$md" || { echo "FAIL: no row for the graded layout"; fail=1; }
+grep -q "^| graded1, strays absorb | modern | 0.2 | D/20 | [0-9]" "$md" || { echo "FAIL: no row for the graded layout"; fail=1; }
 [ "$(grep -c " source) |" "$md")" -eq 2 ] || { echo "FAIL: the wall times do not show the source run's share"; fail=1; }
 grep -q "initial_velocity_file *= '.*source_modern_cfl0.2_t0.3/restart.h5'" \
   "$work/study/square_re100_modern_cfl0.2_graded1/parameters.nml" ||
