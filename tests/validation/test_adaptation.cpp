@@ -128,8 +128,8 @@ TEST(Adaptation, FineParticlesAmongCoarseOnesMoveWithTheFlow) {
   std::printf("Fine particles in Poiseuille flow at Re = 100, largest slip over 500 steps / (1.5 U0): one D/80 among "
               "D/10 %.4f; the blow-up's cluster at the D/20 face %.4f\n",
               lone, cluster);
-  // Measured 0.0030 and 0.0083: in a steady shear the mixed-h operators carry them with the
-  // flow, so the blow-up needs more than a lopsided neighbourhood (the unsteady wake).
+  // Measured 0.0030 and 0.0083: in a steady shear, among a regular coarse lattice, the mixed-h
+  // operators carry them with the flow.
   EXPECT_LT(lone, 0.02);
   EXPECT_LT(cluster, 0.02);
 }
