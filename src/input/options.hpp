@@ -24,7 +24,10 @@ enum class ViscousCorrection { graded_only, always };
 enum class WallPressure { copy_normal, body_force, extrapolated };
 enum class DummyPressurePoint { nearest_edge, foot_point };
 enum class WallVelocity { zero, extrapolated };
-enum class Correction { none, renormalised };
+/// Kernel gradient correction of the pressure gradient and the divergence (sph/gradient_correction.hpp).
+enum class Correction { none, renormalised, zero_sum };
+/// The PPE Laplacian's: as published, or with the renormalised kernel gradient.
+enum class LaplacianCorrection { none, renormalised };
 enum class PressureLevel { minimum_zero, reference_zero };
 /// The two standard forms of the SPH pressure gradient.
 enum class GradientForm {
@@ -73,7 +76,10 @@ ISPH_OPTION_NAMES(DummyPressurePoint, {"nearest_edge", DummyPressurePoint::neare
                   {"foot_point", DummyPressurePoint::foot_point})
 ISPH_OPTION_NAMES(WallVelocity, {"zero", WallVelocity::zero},
                   {"extrapolated", WallVelocity::extrapolated})
-ISPH_OPTION_NAMES(Correction, {"none", Correction::none}, {"renormalised", Correction::renormalised})
+ISPH_OPTION_NAMES(Correction, {"none", Correction::none}, {"renormalised", Correction::renormalised},
+                  {"zero_sum", Correction::zero_sum})
+ISPH_OPTION_NAMES(LaplacianCorrection, {"none", LaplacianCorrection::none},
+                  {"renormalised", LaplacianCorrection::renormalised})
 ISPH_OPTION_NAMES(PressureLevel, {"minimum_zero", PressureLevel::minimum_zero},
                   {"reference_zero", PressureLevel::reference_zero})
 ISPH_OPTION_NAMES(GradientForm, {"symmetric", GradientForm::symmetric},

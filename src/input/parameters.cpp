@@ -285,8 +285,11 @@ const std::vector<KeySpec>& key_table() {
                  "mirrored through the wall, Adami et al. (2012) Eqs. 22-23"),
       enum_key("scheme", "gradient_correction", &P::scheme, &SchemeParams::gradient_correction, Correction::none,
                  "kernel gradient correction of the pressure gradient and the divergence: none "
-                 "(the paper) or the renormalisation matrix (Bonet & Lok 1999)"),
-      enum_key("scheme", "laplacian_correction", &P::scheme, &SchemeParams::laplacian_correction, Correction::none,
+                 "(the paper), the renormalisation matrix (Bonet & Lok 1999), or 'zero_sum', "
+                 "Bonet & Lok's mixed correction: the Shepard-corrected gradient renormalised, whose "
+                 "sum over a support vanishes, so a particle's own velocity and pressure do not "
+                 "enter its divergence and gradient (a fine stray among coarse particles)"),
+      enum_key("scheme", "laplacian_correction", &P::scheme, &SchemeParams::laplacian_correction, LaplacianCorrection::none,
                  "PPE Laplacian (Eq. 13): as published, or with the renormalised kernel gradient"),
       enum_key("scheme", "pressure_gradient", &P::scheme, &SchemeParams::pressure_gradient, GradientForm::symmetric,
                  "pressure gradient: Eq. 10, sum V (p_a + p_b) grad W, or sum V (p_b - p_a) grad W"),

@@ -48,7 +48,7 @@ struct SchemeParams {
   DummyPressurePoint dummy_pressure_point;
   WallVelocity wall_velocity;  // viscous term's wall velocity
   Correction gradient_correction;   // gradient and divergence
-  Correction laplacian_correction;  // PPE Laplacian
+  LaplacianCorrection laplacian_correction;  // PPE Laplacian
   PressureLevel pressure_level;
   GradientForm pressure_gradient;
   double eta2_factor;         // eta^2 = eta2_factor h^2

@@ -88,6 +88,7 @@ struct NeighbourList {
   std::vector<std::int64_t> offset;  // row a: entries offset[a] .. offset[a+1]-1
   std::vector<std::int32_t> index;
   std::vector<double> dx, dy, r2, F;
+  std::vector<double> W;                // kernel values, where a correction asks for them (else empty)
   std::vector<std::int32_t> row_count;  // scratch of the build, kept to avoid reallocation
   std::vector<double> nearby_h;         // scratch: per cell, the largest h within reach
   /// Pairs found by the second and later OpenMP threads, before they are copied into place
@@ -99,7 +100,7 @@ struct NeighbourList {
   std::vector<PairBuffer> thread_pairs;
   std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
   std::size_t held_bytes() const {
-    std::size_t bytes = isph::held_bytes(offset, index, dx, dy, r2, F, row_count, nearby_h);
+    std::size_t bytes = isph::held_bytes(offset, index, dx, dy, r2, F, W, row_count, nearby_h);
     for (const PairBuffer& b : thread_pairs) bytes += isph::held_bytes(b.index, b.dx, b.dy, b.r2);
     return bytes;
   }

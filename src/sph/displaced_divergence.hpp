@@ -21,8 +21,8 @@ namespace isph {
 
 /// Eq. 11 of the field (fu, fv) for every row of `list` (V_b, h_ab per pair) with the pair vectors
 /// r_ab + shift (u_a - u_b) in place of r_ab (`shift` is a time, (u, v) the velocity that moves
-/// the particles) and the kernel gradient of those vectors. With `renormalise`, the
-/// corrected form with the renormalisation matrix of the displaced positions, so that the
+/// the particles) and the kernel gradient of those vectors. With a `correction`, the corrected
+/// form with the matrices (and, for 'zero_sum', gamma) of the displaced positions, so that the
 /// divergence stays exact for linear fields there. Pairs that would enter the support during
 /// the shift are not in the list; they would enter at the kernel's edge, where grad W vanishes
 /// to fourth order (quintic).
@@ -31,34 +31,47 @@ void displaced_velocity_divergence(const ScaledKernel<K>&, const NeighbourList& 
                                    const std::vector<double>& u, const std::vector<double>& v,
                                    const std::vector<double>& fu, const std::vector<double>& fv,
                                    double shift, const std::vector<double>& volume_field,
-                                   const std::vector<double>& h_field, bool renormalise,
+                                   const std::vector<double>& h_field, Correction correction,
                                    std::vector<double>& div) {
   const std::size_t n = list.rows();
   div.resize(n);
+  const bool zero_sum = correction == Correction::zero_sum;
   visit_resolution(h_field, volume_field, [&](auto h, auto volume) {
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
-      double mxx = 0, mxy = 0, myy = 0, gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+      MomentSums m;
+      double gxx = 0, gxy = 0, gyx = 0, gyy = 0, wu = 0, wv = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
         const double dx = list.dx[k] + shift * (u[a] - u[b]), dy = list.dy[k] + shift * (v[a] - v[b]);
         const double du = fu[a] - fu[b], dv = fv[a] - fv[b];
-        const double F = volume[b] * ScaledKernel<K>{pair_smoothing_length(h[a], h[b])}.F(std::sqrt(dx * dx + dy * dy));
-        mxx += F * dx * dx;
-        mxy += F * dx * dy;
-        myy += F * dy * dy;
+        const ScaledKernel<K> kernel{pair_smoothing_length(h[a], h[b])};
+        const double r = std::sqrt(dx * dx + dy * dy), F = volume[b] * kernel.F(r);
+        m.add_gradient(F, dx, dy);
         gxx += du * F * dx;
         gxy += du * F * dy;
         gyx += dv * F * dx;
         gyy += dv * F * dy;
+        if (zero_sum) {
+          const double VW = volume[b] * kernel.W(r);
+          m.add_value(F, VW, dx, dy);
+          wu += du * VW;
+          wv += dv * VW;
+        }
       }
-      if (!renormalise) {
-        div[a] = -(gxx + gyy);
-        continue;
+      double lxx, lxy, lyx, lyy, gamma_x, gamma_y;
+      switch (correction) {
+        case Correction::none: div[a] = -(gxx + gyy); break;
+        case Correction::renormalised:
+          m.renormalised(lxx, lxy, lyx, lyy);
+          div[a] = -(lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
+          break;
+        case Correction::zero_sum:
+          m.zero_sum(lxx, lxy, lyx, lyy, gamma_x, gamma_y);
+          div[a] = -(lxx * (gxx - gamma_x * wu) + lxy * (gxy - gamma_y * wu) + lyx * (gyx - gamma_x * wv) +
+                     lyy * (gyy - gamma_y * wv));
+          break;
       }
-      double lxx, lxy, lyy;
-      invert_moment_matrix(-mxx, -mxy, -myy, lxx, lxy, lyy);
-      div[a] = -(lxx * gxx + lxy * (gxy + gyx) + lyy * gyy);
     }
   });
 }

@@ -104,31 +104,43 @@ private:
   KernelType type_;
 };
 
-/// list.F for one h: a flat loop over the pairs, which the compiler vectorises (kept out of
-/// the visitor's lambda, where it does not).
+/// list.F (and, with `values`, list.W) for one h: flat loops over the pairs, which the compiler
+/// vectorises (kept out of the visitor's lambda, where it does not).
 template <class K>
-void fill_uniform_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list) {
+void fill_uniform_kernel_gradients(const ScaledKernel<K>& kernel, NeighbourList& list, bool values) {
   const std::size_t pairs = list.index.size();
   const double* r2 = list.r2.data();
   double* F = list.F.data();
 #pragma omp parallel for simd schedule(static)
   for (std::size_t k = 0; k < pairs; ++k) F[k] = kernel.F(std::sqrt(r2[k]));
+  if (!values) return;
+  double* W = list.W.data();
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t k = 0; k < pairs; ++k) W[k] = kernel.W(std::sqrt(r2[k]));
 }
 
-/// Fills list.F = (1/r) dW/dr at h_ab for every pair (Eq. 2 differentiated).
+/// Fills list.F = (1/r) dW/dr at h_ab for every pair (Eq. 2 differentiated) and, with `values`,
+/// list.W = W(r, h_ab) (else list.W is left empty).
 template <class K>
-void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h_field, NeighbourList& list) {
+void fill_kernel_gradients(const ScaledKernel<K>&, const std::vector<double>& h_field, NeighbourList& list,
+                           bool values = false) {
   const std::size_t rows = list.rows();
+  if (values)
+    list.W.resize(list.F.size());
+  else
+    list.W.clear();
   visit_values(h_field, [&](auto h) {
     if constexpr (std::is_same_v<decltype(h), UniformValue>) {
-      fill_uniform_kernel_gradients(ScaledKernel<K>{h[0]}, list);
+      fill_uniform_kernel_gradients(ScaledKernel<K>{h[0]}, list, values);
     } else {
       // ScaledKernel<K>{h_ab}.F(r) with one division a pair (1 / h_ab) instead of two.
 #pragma omp parallel for schedule(static)
       for (std::size_t a = 0; a < rows; ++a)
         for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
           const double inv_h = 1.0 / pair_smoothing_length(h[a], h[list.index[k]]), inv_h2 = inv_h * inv_h;
-          list.F[k] = K::df_over_q(std::sqrt(list.r2[k]) * inv_h) * (inv_h2 * inv_h2);
+          const double q = std::sqrt(list.r2[k]) * inv_h;
+          list.F[k] = K::df_over_q(q) * (inv_h2 * inv_h2);
+          if (values) list.W[k] = K::f(q) * inv_h2;
         }
     }
   });

@@ -13,10 +13,12 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
   div.resize(n);
   visit_values(volume_field, [&](auto volume) {
     if (L) {
-      // div u = trace(L_a G_a), G_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab, L_a symmetric.
+      // div u = trace(L_a Q_a), Q_a = sum_b V_b g_ab (x) (u_b - u_a), g_ab the kernel gradient
+      // (with 'zero_sum': grad_a W_ab - gamma_a W_ab).
+      const bool zero_sum = L->zero_sum();
 #pragma omp parallel for schedule(static)
       for (std::size_t a = 0; a < n; ++a) {
-        double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+        double gxx = 0, gxy = 0, gyx = 0, gyy = 0, wu = 0, wv = 0;
         for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
           const std::int32_t b = list.index[k];
           const double vf = volume[b] * list.F[k];
@@ -25,8 +27,20 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
           gxy += du * list.dy[k];
           gyx += dv * list.dx[k];
           gyy += dv * list.dy[k];
+          if (zero_sum) {
+            const double vw = volume[b] * list.W[k];
+            wu += (u[a] - u[b]) * vw;
+            wv += (v[a] - v[b]) * vw;
+          }
         }
-        div[a] = -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);
+        if (zero_sum) {
+          gxx -= L->gamma_x[a] * wu;
+          gxy -= L->gamma_y[a] * wu;
+          gyx -= L->gamma_x[a] * wv;
+          gyy -= L->gamma_y[a] * wv;
+        }
+        div[a] = zero_sum ? -(L->xx[a] * gxx + L->xy[a] * gxy + L->yx[a] * gyx + L->yy[a] * gyy)
+                          : -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);  // L symmetric
       }
       return;
     }
@@ -51,15 +65,21 @@ void pressure_gradient(const NeighbourList& list, const std::vector<double>& p,
   const double inv_density = 1.0 / density;
   // (p_a + p_b) or (p_b - p_a): the same loop with the sign of p_a flipped.
   const double own = form == GradientForm::symmetric ? 1.0 : -1.0;
+  const bool zero_sum = L && L->zero_sum();
   visit_values(volume_field, [&](auto volume) {
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {
-      double sx = 0, sy = 0;
+      double sx = 0, sy = 0, sw = 0;
       for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
         const std::int32_t b = list.index[k];
         const double w = volume[b] * (own * p[a] + p[b]) * list.F[k];
         sx += w * list.dx[k];
         sy += w * list.dy[k];
+        if (zero_sum) sw += volume[b] * (own * p[a] + p[b]) * list.W[k];
+      }
+      if (zero_sum) {  // the kernel gradient grad_a W_ab - gamma_a W_ab
+        sx -= L->gamma_x[a] * sw;
+        sy -= L->gamma_y[a] * sw;
       }
       if (L) L->apply(a, sx, sy);
       gx[a] = inv_density * sx;

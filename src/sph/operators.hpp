@@ -10,8 +10,9 @@
 //   Eq. 13  (div grad p / rho)_a = sum_b A_ab (p_a - p_b),
 //           A_ab = 2 V_b / rho (r_ab . grad_a W_ab) / (r^2 + eta_ab^2)   (A_ab < 0)
 //           eta_ab^2 = eta2_factor h_ab^2
-// With a Renormalisation (sph/gradient_correction.hpp) grad_a W_ab becomes L_a grad_a W_ab in
-// the gradient, the divergence and, optionally, the Laplacian weight. The neighbour's own
+// With a Renormalisation (sph/gradient_correction.hpp) grad_a W_ab becomes L_a grad_a W_ab
+// ('renormalised') or L_a (grad_a W_ab - gamma_a W_ab) ('zero_sum') in the gradient and the
+// divergence, and L_a grad_a W_ab ('renormalised' only) in the Laplacian weight, optionally. The neighbour's own
 // volume V_b (not a mean) is the SPH quadrature weight of b's share of the integral; the
 // symmetric h_ab keeps the kernel gradient antisymmetric (Vacondio et al. 2013).
 // All loops are gathers: row a reads its neighbours and writes only entry a.
@@ -49,6 +50,7 @@ inline double laplacian_weight(double F, double r2, double eta2, double volume_b
 
 /// The same weight with the renormalised kernel gradient: r_ab . grad_a W_ab = F r^2 becomes
 /// r_ab . L_a grad_a W_ab (Eq. 13 with the corrected gradient; the plain weight where L = I).
+/// L is the symmetric 'renormalised' one (Integrator::laplacian_matrices).
 inline double corrected_laplacian_weight(const Renormalisation& L, std::size_t a, double dx,
                                          double dy, double F, double r2, double eta2,
                                          double volume_b, double inv_density) {

@@ -65,7 +65,15 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
       wall_pressure_(make_wall_pressure_rule(params.scheme.wall_pressure)),
       wall_velocity_(make_wall_velocity_rule(params.scheme.wall_velocity)),
       gradient_correction_(make_gradient_correction(params.scheme.gradient_correction)),
-      laplacian_correction_(make_gradient_correction(params.scheme.laplacian_correction)),
+      // The Laplacian's renormalisation is the gradient's own matrices when those are it.
+      laplacian_correction_(make_gradient_correction(
+          params.scheme.laplacian_correction == LaplacianCorrection::renormalised &&
+                  params.scheme.gradient_correction != Correction::renormalised
+              ? Correction::renormalised
+              : Correction::none)),
+      laplacian_matrices_(params.scheme.laplacian_correction == LaplacianCorrection::none ? nullptr
+                          : laplacian_correction_->matrices() ? laplacian_correction_->matrices()
+                                                              : gradient_correction_->matrices()),
       shifting_(make_shifting({params.scheme.shifting, params.scheme.shifting_coefficient,
                                params.scheme.fickian_coefficient, params.scheme.kernel,
                                params.scheme.h_over_dr})),
@@ -404,14 +412,14 @@ void Integrator::find_neighbours() {
   const bool stencil = wall_pressure_->extrapolates() || wall_velocity_->computes();
   kernel_.visit(h_max_, [&](auto kernel) {
     using K = typename decltype(kernel)::kernel_type;
-    fill_kernel_gradients(kernel, particles_.h, neighbours_);
+    fill_kernel_gradients(kernel, particles_.h, neighbours_, gradient_correction_->needs_kernel_values());
     if (stencil)
       build_wall_stencil(neighbours_, particles_, [](double r, double h) { return ScaledKernel<K>{h}.W(r); },
                          [&](Wall w, double x, double y) { return channel_.distance_to_wall(w, x, y); },
                          wall_stencil_);
   });
   gradient_correction_->update(neighbours_, particles_.volume);
-  if (!gradient_correction_->matrices()) laplacian_correction_->update(neighbours_, particles_.volume);
+  laplacian_correction_->update(neighbours_, particles_.volume);
 }
 
 void Integrator::choose_time_step() {
@@ -508,7 +516,7 @@ void Integrator::divergence_of(const std::vector<double>& u, const std::vector<d
     kernel_.visit(h_max_, [&](auto kernel) {
       displaced_velocity_divergence(kernel, neighbours_, *move_u, *move_v, *source_u, *source_v, displacement_time,
                                     particles_.volume, particles_.h,
-                                    gradient_correction_->matrices() != nullptr, divergence_);
+                                    params_.scheme.gradient_correction, divergence_);
     });
   else
     velocity_divergence(neighbours_, *source_u, *source_v, particles_.volume, divergence_,
@@ -519,10 +527,7 @@ void Integrator::assemble_pressure(double body_force_x, double body_force_y) {
   ScopedStage timer(times_, Stage::ppe_assembly);
   wall_pressure_->offsets(particles_, body_force_x, body_force_y, density_, dummy_offset_);
   PressureOptions options;
-  // Both corrections renormalised: the gradient's matrices serve the Laplacian too.
-  if (laplacian_correction_->matrices())
-    options.laplacian_correction = gradient_correction_->matrices() ? gradient_correction_->matrices()
-                                                                    : laplacian_correction_->matrices();
+  options.laplacian_correction = laplacian_matrices_;
   if (wall_pressure_->extrapolates()) {
     options.wall_stencil = &wall_stencil_;
     options.body_force_x = body_force_x;

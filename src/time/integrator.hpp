@@ -220,7 +220,8 @@ private:
   std::unique_ptr<WallPressureRule> wall_pressure_;
   std::unique_ptr<WallVelocityRule> wall_velocity_;
   std::unique_ptr<GradientCorrection> gradient_correction_;
-  std::unique_ptr<GradientCorrection> laplacian_correction_;
+  std::unique_ptr<GradientCorrection> laplacian_correction_;  // 'none' where the gradient's serve
+  const Renormalisation* laplacian_matrices_;                 // the PPE Laplacian's, or nullptr
   WallStencil wall_stencil_;  // fluid around each wall particle (extrapolated wall rules)
   std::unique_ptr<ParticleShifting> shifting_;
   PressureSolver pressure_solver_;

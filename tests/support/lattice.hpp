@@ -48,7 +48,7 @@ struct PeriodicLattice {
       cells.bin(particles.x, particles.y);
       build_neighbour_list(cells, box, particles.x, particles.y, particles.h,
                            Kernel(kernel).support_over_h(), list);
-      fill_kernel_gradients(k, particles.h, list);
+      fill_kernel_gradients(k, particles.h, list, true);  // W too, for the 'zero_sum' tests
     });
   }
   /// Moves every particle by up to `fraction` dr in x and y (uniform, seeded), wrapped into

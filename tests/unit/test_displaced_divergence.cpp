@@ -1,7 +1,7 @@
 // The PPE source on displaced positions (sph/displaced_divergence.hpp, scheme.divergence_positions):
 // with no shift it is Eq. 11 (plain and renormalised); with a shift s it is the divergence
 // that Eq. 11 gives on the particles actually moved by s u, neighbour list rebuilt there; and
-// the renormalised form stays exact for a linear field on the displaced disorder.
+// the renormalised and zero-sum forms stay exact for a linear field on the displaced disorder.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,10 +33,10 @@ void periodic_velocity(const ParticleStore& s, std::vector<double>& u, std::vect
 }
 
 std::vector<double> displaced(const isph::test::PeriodicLattice& P, const std::vector<double>& u,
-                              const std::vector<double>& v, double shift, bool renormalise) {
+                              const std::vector<double>& v, double shift, Correction correction) {
   std::vector<double> div;
   Kernel(KernelType::quintic).visit(P.h, [&](auto k) {
-    displaced_velocity_divergence(k, P.list, u, v, u, v, shift, P.particles.volume, P.particles.h, renormalise, div);
+    displaced_velocity_divergence(k, P.list, u, v, u, v, shift, P.particles.volume, P.particles.h, correction, div);
   });
   return div;
 }
@@ -57,8 +57,14 @@ TEST(DisplacedDivergence, NoShiftIsEquation11) {
   compute_renormalisation(P.list, P.particles.volume, L);
   velocity_divergence(P.list, u, v, P.particles.volume, plain);
   velocity_divergence(P.list, u, v, P.particles.volume, corrected, &L);
-  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, false), plain), 1e-10);
-  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, true), corrected), 1e-10);
+  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, Correction::none), plain), 1e-10);
+  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, Correction::renormalised), corrected), 1e-10);
+  Renormalisation Z;
+  compute_zero_sum_correction(P.list, P.particles.volume, Z);
+  std::vector<double> zero_sum;
+  velocity_divergence(P.list, u, v, P.particles.volume, zero_sum, &Z);
+  EXPECT_LT(worst_difference(displaced(P, u, v, 0.0, Correction::zero_sum), zero_sum), 1e-10);
+  EXPECT_GT(worst_difference(zero_sum, corrected), 1e-6);  // the disorder's G makes them differ
 }
 
 TEST(DisplacedDivergence, IsEquation11OnTheMovedParticles) {
@@ -66,9 +72,9 @@ TEST(DisplacedDivergence, IsEquation11OnTheMovedParticles) {
   std::vector<double> u, v;
   periodic_velocity(P.particles, u, v);
   const double shift = 0.3 * P.dr;  // a time: |u| <= 1.5, so particles move up to 0.45 dr
-  const auto forward = displaced(P, u, v, shift, true);
-  const auto backward = displaced(P, u, v, -shift, true);
-  const auto forward_plain = displaced(P, u, v, shift, false);
+  const auto forward = displaced(P, u, v, shift, Correction::renormalised);
+  const auto backward = displaced(P, u, v, -shift, Correction::renormalised);
+  const auto forward_plain = displaced(P, u, v, shift, Correction::none);
   for (std::size_t a = 0; a < P.size(); ++a) {  // move them and rebuild the list there
     P.particles.x[a] = P.box.wrap_x(P.particles.x[a] + shift * u[a]);
     P.particles.y[a] = P.box.wrap_y(P.particles.y[a] + shift * v[a]);
@@ -88,7 +94,7 @@ TEST(DisplacedDivergence, IsEquation11OnTheMovedParticles) {
   EXPECT_GT(worst_difference(backward, moved), 0.5 * change);
 }
 
-TEST(DisplacedDivergence, RenormalisedFormExactForALinearFieldOnTheDisplacedDisorder) {
+TEST(DisplacedDivergence, CorrectedFormsExactForALinearFieldOnTheDisplacedDisorder) {
   // u = A r, moved to r' = (I + s A) r, is the linear field A (I + s A)^-1 r' there: its
   // renormalised divergence is tr(A (I + s A)^-1) up to the pairs entering the support. A
   // periodic box cannot hold a linear field: the lattice is the interior of a large box.
@@ -105,9 +111,11 @@ TEST(DisplacedDivergence, RenormalisedFormExactForALinearFieldOnTheDisplacedDiso
   // (I + sA)^-1 = [[1 + s ayy, -s axy], [-s ayx, 1 + s axx]] / det.
   const double det = (1 + s * axx) * (1 + s * ayy) - s * s * axy * ayx;
   const double expected = (axx * (1 + s * ayy) - axy * s * ayx - ayx * s * axy + ayy * (1 + s * axx)) / det;
-  const auto div = displaced(P, u, v, s, true);
-  double worst = 0;
-  for (std::size_t a = 0; a < P.size(); ++a) worst = std::max(worst, std::fabs(div[a] - expected));
-  EXPECT_LT(worst, 1e-6);
+  for (Correction correction : {Correction::renormalised, Correction::zero_sum}) {
+    const auto div = displaced(P, u, v, s, correction);
+    double worst = 0;
+    for (std::size_t a = 0; a < P.size(); ++a) worst = std::max(worst, std::fabs(div[a] - expected));
+    EXPECT_LT(worst, 1e-6) << option_name(correction);
+  }
   EXPECT_GT(std::fabs(expected - (axx + ayy)), 0.05);  // the shift changes the answer
 }
