@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The table of studies/refinement_study: each graded run beside the uniform D/40 run of the
 same case and scheme, with particles, steps, wall time (the D/20 run it starts from included),
-Cd (mean over the steady window) and Lr, and the graded run's share of the uniform run's
+Cd (mean over the steady window; the pair sum the solver reports and the surface integral of
+force_stats.txt, cd_surface_mean) and Lr, and the graded run's share of the uniform run's
 particles and wall time and its Cd and Lr differences.
 The uniform D/40 rows are those of doc/validation.md, "Accuracy against run time"
 (`run/error_vs_time --drs "0.1 0.05 0.025" --sequence ...`, modern scheme, from the D/20 state),
@@ -38,15 +39,19 @@ def resolution_label(run_dir):
     per_d = values["diameter"] / values["dr"]
     resampling = "plain"  # a parameters.nml without the key: a build whose one rule is 'plain'
     strays = "wait"  # without the key: strays wait
+    correction = "renormalised"  # the modern preset's
     with open(os.path.join(run_dir, "parameters.nml")) as f:
         for line in f:
-            m = re.match(r"\s*(resampling|strays)\s*=\s*'(\w+)'", line)
+            m = re.match(r"\s*(resampling|strays|gradient_correction)\s*=\s*'(\w+)'", line)
             if m and m.group(1) == "resampling":
                 resampling = m.group(2)
-            elif m:
+            elif m and m.group(1) == "strays":
                 strays = m.group(2)
+            elif m:
+                correction = m.group(2)
     levels = "-".join(f"D/{per_d * 2 ** level:g}" for level in range(int(values.get("levels", 0)) + 1))
-    return f"graded {levels}, {resampling} resampling" + (", strays absorbed" if strays == "absorb" else "")
+    return (f"graded {levels}, {resampling} resampling" + (", strays absorbed" if strays == "absorb" else "")
+            + (f", gradient correction {correction}" if correction != "renormalised" else ""))
 
 
 def uniform_row(run_dir):
@@ -59,8 +64,18 @@ def uniform_row(run_dir):
     r = key_values(os.path.join(run_dir, "recirculation.txt"))
     return case, dict(particles=int(p["fluid"]) + int(p["edge"]) + int(p["dummy"]), steps=int(p["total_steps"]),
                       wall_min=(run_wall(p) + chain_wall(run_dir)) / 60, cd=float(p["cd_window_mean"]),
+                      cd_surface=surface_cd(run_dir),
                       lr=float(r.get("lr", "nan")), label=f"uniform D/{round(1 / dr)}, {scheme}",
                       source=os.path.basename(run_dir.rstrip("/")))
+
+
+def surface_cd(run_dir):
+    """The surface-integral Cd over the steady window (force_stats.txt), NaN without it."""
+    return float(key_values(os.path.join(run_dir, "force_stats.txt")).get("cd_surface_mean", "nan"))
+
+
+def cell(value, digits):
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
 
 
 def main():
@@ -73,8 +88,9 @@ def main():
     if len(args) < 2:
         sys.exit(__doc__)
     out, run_dirs = args[0], args[1:]
-    md = ["| case | resolution | particles (share) | steps | wall time (share) | Cd (difference) | Lr (difference) | status |",
-          "|---|---|---|---|---|---|---|---|"]
+    md = ["| case | resolution | particles (share) | steps | wall time (share) | Cd (difference) | Cd, surface integral "
+          "| Lr (difference) | status |",
+          "|---|---|---|---|---|---|---|---|---|"]
     rows = []
     shown = set()  # cases whose uniform row is in the table
     for d in run_dirs:
@@ -85,7 +101,8 @@ def main():
             shown.add(case)
             wall = f"{ref['wall_min']:.1f} min" if ref["wall_min"] else "-"
             md.append(f"| {case} | {ref.get('label', 'uniform D/40')} | {ref['particles']} | {ref['steps'] or '-'} | {wall} | "
-                      f"{ref['cd']:.3f} | {ref['lr']:.3f} | {ref.get('source', 'doc/validation.md')} |")
+                      f"{ref['cd']:.3f} | {cell(ref.get('cd_surface', math.nan), 4)} | {ref['lr']:.3f} | "
+                      f"{ref.get('source', 'doc/validation.md')} |")
         row = dict(case=case, status="completed" if ended else status)
         if ended:
             p = key_values(os.path.join(d, "summary.txt"))
@@ -97,10 +114,10 @@ def main():
             levels = " / ".join(p[k] for k in sorted(p) if k.startswith("fluid_level"))
             row.update(resolution=resolution_label(d), particles=particles, levels=levels, steps=int(p["total_steps"]),
                        wall_min=run_wall(p) / 60 + before, before_min=before,
-                       cd=float(p["cd_window_mean"]), lr=float(r.get("lr", "nan")))
+                       cd=float(p["cd_window_mean"]), cd_surface=surface_cd(d), lr=float(r.get("lr", "nan")))
         rows.append(row)
         if not ended:
-            md.append(f"| {case} | graded | - | - | - | - | - | {status} |")
+            md.append(f"| {case} | graded | - | - | - | - | - | - | {status} |")
             continue
 
         def share(k):
@@ -111,13 +128,15 @@ def main():
 
         md.append(f"| {case} | {row['resolution']} (fluid by level {row['levels']}) | {row['particles']}{share('particles')} | "
                   f"{row['steps']} | {row['wall_min']:.1f} min ({row['before_min']:.1f} before){share('wall_min')} | "
-                  f"{row['cd']:.3f}{diff('cd')} | {row['lr']:.3f}{diff('lr')} | completed |")
+                  f"{row['cd']:.3f}{diff('cd')} | {cell(row['cd_surface'], 4)} | {row['lr']:.3f}{diff('lr')} | completed |")
     md.append("")
     md.append("Particles at the end of the run; wall time on 2 ranks, the uniform D/20 run the graded run "
-              "starts from included (in brackets); Cd the mean over the steady window, Lr from the "
+              "starts from included (in brackets); Cd the mean over the steady window (the pair sum; the surface "
+              "integral of force_stats.txt beside it), Lr from the "
               "time-averaged field (isph-recirculation).")
     write_atomically(os.path.join(out, "refinement_study.md"), "\n".join(md) + "\n")
-    keys = ["case", "status", "resolution", "particles", "levels", "steps", "wall_min", "before_min", "cd", "lr"]
+    keys = ["case", "status", "resolution", "particles", "levels", "steps", "wall_min", "before_min", "cd", "cd_surface",
+            "lr"]
     write_csv_atomically(os.path.join(out, "refinement_study.csv"), rows, keys)
     print("\n".join(md))
 

@@ -543,8 +543,11 @@ void check_consistency(const Parameters& p) {
   // particle (the support radius squared).
   const double particles = estimated_particles(p);
   const double support_ratio = support / default_support_over_dr;
-  const double need_mib = memory_base_mib + particles * memory_bytes_per_particle *
-                                                support_ratio * support_ratio / (1024.0 * 1024.0);
+  const double per_particle_bytes =
+      memory_bytes_per_particle +
+      (p.scheme.gradient_correction == Correction::zero_sum ? memory_kernel_value_bytes_per_particle : 0.0);
+  const double need_mib =
+      memory_base_mib + particles * per_particle_bytes * support_ratio * support_ratio / (1024.0 * 1024.0);
   const double limit_mib = p.run.max_memory > 0 ? p.run.max_memory : available_memory_mib();
   if (limit_mib > 0 && need_mib > limit_mib) {
     std::ostringstream msg;

@@ -154,10 +154,14 @@ struct RunParams {
 };
 
 // The memory estimate of a case (checked before anything is allocated): a base plus a peak per
-// particle, measured on one rank at the default kernel support (quintic, h = 1.3 dr: support
-// 3.9 dr) for 18,287, 67,481 and 258,413 particles (doc/performance.md, "Memory").
-inline constexpr double memory_base_mib = 30;
-inline constexpr double memory_bytes_per_particle = 5400;
+// particle, measured on one rank with the modern scheme (the heaviest shipped one) at the default
+// kernel support (quintic, h = 1.3 dr: support 3.9 dr) for 18,287, 67,481 and 258,413 particles
+// (doc/performance.md, "Memory").
+inline constexpr double memory_base_mib = 45;
+inline constexpr double memory_bytes_per_particle = 6200;
+// The kernel value of each pair that the neighbour list holds for 'zero_sum' only: 8 bytes for
+// each of the 48 neighbours at the default support.
+inline constexpr double memory_kernel_value_bytes_per_particle = 8 * 48;
 inline constexpr double default_support_over_dr = 3.9;
 
 struct Parameters {
