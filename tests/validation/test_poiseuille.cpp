@@ -223,7 +223,7 @@ TEST(Poiseuille, GradedAcrossTwoAndThreeLevelsIsAsGoodAsItsPlatesSpacing) {
   EXPECT_GT(graded2_plates, graded2);
   EXPECT_GT(n2, 100u);
   EXPECT_GT(n3, 60u);
-  // Measured 0.0124 and 0.0099 against 0.0107, max |v| 0.020 and 0.033: the splits and merges
+  // Measured 0.0129 and 0.0102 against 0.0107, max |v| 0.020 and 0.030: the splits and merges
   // at the faces stir the flow.
   EXPECT_LT(graded2, 1.3 * uniform);
   EXPECT_LT(graded3, 1.3 * uniform);
@@ -364,8 +364,8 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
               uniform3_noisy, graded2_absorbing, graded3_absorbing, graded2_on_surface, uniform2_on_surface,
               least_ratio, largest_ratio, graded2_whole, uniform2_seed, graded2_longer, uniform2_longer);
   // At the same start disorder the H/20 zone is not within 10 % of the uniform run at its
-  // spacing: over the 20 seeds 1.14 times its error on the mean (measured 0.00474 against
-  // 0.00417; 8 of the 20 seeds within 10 %); the H/40 zone, one seed, 0.77 (0.00191 against
+  // spacing: over the 20 seeds 1.17 times its error on the mean (measured 0.00486 against
+  // 0.00417; 8 of the 20 seeds within 10 %); the H/40 zone, one seed, 0.93 (0.00229 against
   // 0.00247). A zone's own lattice is not the cause: over the whole channel the zone's error is
   // the uniform run's within 4 % (0.00427 against 0.00412), asserted within 10 %; the gap
   // comes with the coarse band (doc/refinement.md). Guards: the H/20 zone within 20 % (the
@@ -373,13 +373,13 @@ TEST(Poiseuille, HalfSpacingWallsLetAGradedChannelMatchItsFinestSpacing) {
   EXPECT_LT(graded2_noisy, 1.2 * uniform2_noisy);
   EXPECT_LT(graded2_whole, 1.1 * uniform2_seed);
   EXPECT_LT(graded3_noisy, 1.1 * uniform3_noisy);
-  // Absorbing costs profile accuracy here (measured 0.00556 and 0.00251 at the default seed,
-  // against 0.00474 and 0.00191 waiting), which is why it is not the default; a guard against
+  // Absorbing costs profile accuracy here (measured 0.00532 and 0.00280 at the default seed,
+  // against 0.00486 and 0.00229 waiting), which is why it is not the default; a guard against
   // its breaking.
   EXPECT_LT(graded2_absorbing, 1.5 * uniform2_noisy);
   EXPECT_LT(graded3_absorbing, 1.5 * uniform3_noisy);
-  // Against the exact lattice the zones keep most of the gain, not all (measured 0.00474 and
-  // 0.00182 against 0.00371 and 0.00138: 1.28 and 1.32; on the surface 0.01260 against
+  // Against the exact lattice the zones keep most of the gain, not all (measured 0.00448 and
+  // 0.00245 against 0.00371 and 0.00138: 1.21 and 1.78; on the surface 0.01239 against
   // 0.00235). Regression guards with a margin; the layout must beat the on-surface one.
   EXPECT_LT(graded2, 1.35 * uniform2);
   EXPECT_LT(graded3, 2.2 * uniform3);
@@ -466,10 +466,10 @@ TEST(Poiseuille, PressureNoiseAtZoneFacesStaysNearItsLevelAway) {
               "graded %.4f / %.4f / %.4f (region means %+.4f / %+.4f / %+.4f), uniform H/10 %.4f / %.4f / %.4f\n",
               graded.rms[0], graded.rms[1], graded.rms[2], graded.mean[0], graded.mean[1], graded.mean[2],
               uniform.rms[0], uniform.rms[1], uniform.rms[2]);
-  // Measured (medians over t = 3.5-4) graded 0.0180 / 0.0068 / 0.0109 (means +0.0038 / -0.0022 /
-  // -0.0007) against uniform 0.0018 everywhere: merged particles leave the lattice (group
+  // Measured (medians over t = 3.5-4) graded 0.0154 / 0.0054 / 0.0105 (means +0.0024 / -0.0027 /
+  // +0.0018) against uniform 0.0018 everywhere: merged particles leave the lattice (group
   // centroids) and their disorder is carried downstream, and each adaptation step adds a
-  // pressure pulse (the test below). The faces add a factor 1.65 to the coarse side's noise.
+  // pressure pulse (the test below). The faces add a factor 1.47 to the coarse side's noise.
   // Bounds: the measured state with a margin (a regression guard; the 10x over the uniform run
   // is open work, doc/refinement.md).
   EXPECT_LT(graded.rms[0], 2.0 * std::max(graded.rms[1], graded.rms[2]));
