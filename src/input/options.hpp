@@ -35,6 +35,8 @@ enum class GradientForm {
   difference,  // sum_b V (p_b - p_a) grad W; independent of the level, not pairwise symmetric
 };
 enum class ShiftingLaw { none, xu2009, lind2012 };
+/// The velocity gradient of the shift's Taylor term: plain or with the run's gradient correction.
+enum class ShiftingGradient { plain, corrected };
 enum class PositionUpdate { new_velocity, mean_velocity };
 enum class DivergencePositions { start, midpoint, end };
 // One projection per step (Eqs. 5-9, explicit Euler) or the explicit midpoint rule: a half step
@@ -86,6 +88,7 @@ ISPH_OPTION_NAMES(GradientForm, {"symmetric", GradientForm::symmetric},
                   {"difference", GradientForm::difference})
 ISPH_OPTION_NAMES(ShiftingLaw, {"none", ShiftingLaw::none}, {"xu2009", ShiftingLaw::xu2009},
                   {"lind2012", ShiftingLaw::lind2012})
+ISPH_OPTION_NAMES(ShiftingGradient, {"plain", ShiftingGradient::plain}, {"corrected", ShiftingGradient::corrected})
 ISPH_OPTION_NAMES(PositionUpdate, {"new_velocity", PositionUpdate::new_velocity},
                   {"mean_velocity", PositionUpdate::mean_velocity})
 ISPH_OPTION_NAMES(DivergencePositions, {"start", DivergencePositions::start},

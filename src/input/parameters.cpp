@@ -306,6 +306,10 @@ const std::vector<KeySpec>& key_table() {
       real_key("scheme", "fickian_coefficient", &P::scheme, &SchemeParams::fickian_coefficient,
                6.0, 0, 100, false, "",
                "A in the Fickian shift D = A h |u| dt (Skillen et al. 2013 use 1-6)"),
+      enum_key("scheme", "shifting_gradient", &P::scheme, &SchemeParams::shifting_gradient, ShiftingGradient::plain,
+                 "velocity gradient of the shift's Taylor term u += (dr . grad) u: plain, as Xu et "
+                 "al. (2009) Eq. 24, or with scheme.gradient_correction (exact for a linear field, "
+                 "at a zone face too)"),
       enum_key("scheme", "position_update", &P::scheme, &SchemeParams::position_update, PositionUpdate::new_velocity,
                  "particle move: r += dt u^{n+1} (Eq. 9, the paper) or r += dt (u^n + u^{n+1}) / 2 "
                  "(trapezoidal, as Xu et al. 2009 and Lind et al. 2012)"),
@@ -513,6 +517,9 @@ void check_consistency(const Parameters& p) {
                                    "where scheme.wall_velocity = 'zero' would hold the no-slip; it needs "
                                    "'extrapolated' (the modern preset's)");
   check_refinement(p);
+  if (p.scheme.shifting_gradient == ShiftingGradient::corrected && p.scheme.gradient_correction == Correction::none)
+    broken("scheme.shifting_gradient", "'corrected' takes the gradient correction of the operators; "
+                                       "scheme.gradient_correction is 'none'");
   if (p.scheme.time_integration == TimeIntegration::midpoint && p.ppe.projection_sweeps > 0)
     broken("ppe.projection_sweeps", "the further projections follow the Euler step; "
                                     "scheme.time_integration = 'midpoint' takes none");

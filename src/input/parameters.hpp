@@ -55,6 +55,7 @@ struct SchemeParams {
   ShiftingLaw shifting;
   double shifting_coefficient;  // C of Xu et al. (2009)
   double fickian_coefficient;   // A of the Fickian law, D = A h |u| dt
+  ShiftingGradient shifting_gradient;  // of the shift's Taylor term
   PositionUpdate position_update;
   DivergencePositions divergence_positions;
   TimeIntegration time_integration;

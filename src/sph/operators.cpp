@@ -13,35 +13,8 @@ void velocity_divergence(const NeighbourList& list, const std::vector<double>& u
   div.resize(n);
   visit_values(volume_field, [&](auto volume) {
     if (L) {
-      // div u = trace(L_a Q_a), Q_a = sum_b V_b g_ab (x) (u_b - u_a), g_ab the kernel gradient
-      // (with 'zero_sum': grad_a W_ab - gamma_a W_ab).
-      const bool zero_sum = L->zero_sum();
 #pragma omp parallel for schedule(static)
-      for (std::size_t a = 0; a < n; ++a) {
-        double gxx = 0, gxy = 0, gyx = 0, gyy = 0, wu = 0, wv = 0;
-        for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-          const std::int32_t b = list.index[k];
-          const double vf = volume[b] * list.F[k];
-          const double du = (u[a] - u[b]) * vf, dv = (v[a] - v[b]) * vf;
-          gxx += du * list.dx[k];
-          gxy += du * list.dy[k];
-          gyx += dv * list.dx[k];
-          gyy += dv * list.dy[k];
-          if (zero_sum) {
-            const double vw = volume[b] * list.W[k];
-            wu += (u[a] - u[b]) * vw;
-            wv += (v[a] - v[b]) * vw;
-          }
-        }
-        if (zero_sum) {
-          gxx -= L->gamma_x[a] * wu;
-          gxy -= L->gamma_y[a] * wu;
-          gyx -= L->gamma_x[a] * wv;
-          gyy -= L->gamma_y[a] * wv;
-        }
-        div[a] = zero_sum ? -(L->xx[a] * gxx + L->xy[a] * gxy + L->yx[a] * gyx + L->yy[a] * gyy)
-                          : -(L->xx[a] * gxx + L->xy[a] * (gxy + gyx) + L->yy[a] * gyy);  // L symmetric
-      }
+      for (std::size_t a = 0; a < n; ++a) div[a] = velocity_gradient(list, u, v, volume, a, L).divergence();
       return;
     }
 #pragma omp parallel for schedule(static)

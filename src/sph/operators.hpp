@@ -27,6 +27,48 @@
 
 namespace isph {
 
+/// The velocity gradient of one row, d u_j / d x_i, in the difference form
+/// sum_b V_b (u_b - u_a)_j g_ab,i: with `L`, g_ab the row's corrected kernel gradient (exact for
+/// every linear velocity field), without it the plain grad_a W_ab. `volume` is any field
+/// indexed by particle (particles/resolution.hpp).
+struct VelocityGradient {
+  double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
+  double divergence() const { return dudx + dvdy; }
+};
+template <class Volume>
+inline VelocityGradient velocity_gradient(const NeighbourList& list, const std::vector<double>& u,
+                                          const std::vector<double>& v, const Volume& volume,
+                                          std::size_t a, const Renormalisation* L) {
+  // Sums of V_b (u_b - u_a)_j grad_a W_ab,i, and of V_b (u_b - u_a)_j W_ab for 'zero_sum'.
+  double sxu = 0, syu = 0, sxv = 0, syv = 0, wu = 0, wv = 0;
+  const bool zero_sum = L && L->zero_sum();
+  for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
+    const std::int32_t b = list.index[k];
+    const double vf = volume[b] * list.F[k];
+    const double du = u[b] - u[a], dv = v[b] - v[a];
+    sxu += du * vf * list.dx[k];
+    syu += du * vf * list.dy[k];
+    sxv += dv * vf * list.dx[k];
+    syv += dv * vf * list.dy[k];
+    if (zero_sum) {
+      const double vw = volume[b] * list.W[k];
+      wu += du * vw;
+      wv += dv * vw;
+    }
+  }
+  if (zero_sum) {  // the kernel gradient grad_a W_ab - gamma_a W_ab
+    sxu -= L->gamma_x[a] * wu;
+    syu -= L->gamma_y[a] * wu;
+    sxv -= L->gamma_x[a] * wv;
+    syv -= L->gamma_y[a] * wv;
+  }
+  if (L) {
+    L->apply(a, sxu, syu);
+    L->apply(a, sxv, syv);
+  }
+  return {sxu, syu, sxv, syv};
+}
+
 /// Eq. 11 for every particle; with `L`, the corrected form sum_b V_b (u_b - u_a) . L_a grad_a W_ab.
 void velocity_divergence(const NeighbourList& list, const std::vector<double>& u,
                          const std::vector<double>& v, const std::vector<double>& volume,

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sph/kernels.hpp"
+#include "sph/operators.hpp"
 
 namespace isph {
 
@@ -13,16 +14,18 @@ namespace {
 class NoShifting final : public ParticleShifting {
 public:
   bool moves_particles() const override { return false; }
-  void shift(const NeighbourList&, const DomainBox&, double, double, ParticleStore&) override {}
+  void shift(const NeighbourList&, const DomainBox&, double, double, ParticleStore&,
+             const Renormalisation*) override {}
 };
 
 // What every shifting law shares: a displacement dr_a per fluid particle (the law), then the
 // velocity carried to the shifted position, u_a += (dr_a . grad) u_a with
-// grad u = sum_b V_b u_ba grad_a W_ab (Xu et al. 2009 Eq. 24), then the move.
+// grad u = sum_b V_b u_ba grad_a W_ab (Xu et al. 2009 Eq. 24), or with the run's corrected
+// kernel gradient (scheme.shifting_gradient = 'corrected'), then the move.
 class DisplacementShifting : public ParticleShifting {
 public:
   void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-             ParticleStore& s) final {
+             ParticleStore& s, const Renormalisation* taylor_gradient) final {
     const std::size_t n = list.rows();
     shift_x_.assign(n, 0.0);
     shift_y_.assign(n, 0.0);
@@ -43,17 +46,9 @@ public:
         shift_x_[a] *= limit / length;
         shift_y_[a] *= limit / length;
       }
-      double dudx = 0, dudy = 0, dvdx = 0, dvdy = 0;
-      for (std::int64_t k = list.offset[a]; k < list.offset[a + 1]; ++k) {
-        const std::int32_t b = list.index[k];
-        const double wx = s.volume[b] * list.F[k] * list.dx[k], wy = s.volume[b] * list.F[k] * list.dy[k];
-        dudx += (s.u[b] - s.u[a]) * wx;
-        dudy += (s.u[b] - s.u[a]) * wy;
-        dvdx += (s.v[b] - s.v[a]) * wx;
-        dvdy += (s.v[b] - s.v[a]) * wy;
-      }
-      velocity_x_[a] = s.u[a] + shift_x_[a] * dudx + shift_y_[a] * dudy;
-      velocity_y_[a] = s.v[a] + shift_x_[a] * dvdx + shift_y_[a] * dvdy;
+      const VelocityGradient g = velocity_gradient(list, s.u, s.v, s.volume, a, taylor_gradient);
+      velocity_x_[a] = s.u[a] + shift_x_[a] * g.dudx + shift_y_[a] * g.dudy;
+      velocity_y_[a] = s.v[a] + shift_x_[a] * g.dvdx + shift_y_[a] * g.dvdy;
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t a = 0; a < n; ++a) {

@@ -8,7 +8,9 @@
 //     neighbour distance, n_ab = r_ab / r_ab;
 //   Fickian, Lind et al. (2012), J. Comput. Phys. 231: dr_a = -D grad C_a, C the particle
 //     concentration, D = A h |u_a| dt;
-// then u_a += (dr_a . grad) u_a (Xu et al. Eq. 24, first-order Taylor correction).
+// then u_a += (dr_a . grad) u_a (Xu et al. Eq. 24, first-order Taylor correction), the gradient
+// plain, as they take it, or corrected (exact for a linear field, as the operators' own: a plain
+// gradient at a zone face, with its one-sided neighbourhood of two volumes, is off by O(1)).
 // Wall particles are neighbours but are not shifted, so they also push fluid off the walls.
 #pragma once
 #include <memory>
@@ -16,6 +18,7 @@
 #include "input/options.hpp"
 #include "particles/cell_list.hpp"
 #include "particles/particle_store.hpp"
+#include "sph/gradient_correction.hpp"
 
 namespace isph {
 
@@ -25,9 +28,10 @@ public:
   /// Whether shift() moves anything (if not, the caller need not refresh ghost positions).
   virtual bool moves_particles() const { return true; }
   /// Shifts the fluid particles with a row in `list` (positions already moved this step, ghosts'
-  /// too; pairs from this step's list).
+  /// too; pairs from this step's list). `taylor_gradient`: the rows' kernel gradient correction
+  /// for the Taylor term, or nullptr for the plain gradient.
   virtual void shift(const NeighbourList& list, const DomainBox& box, double max_speed, double dt,
-                     ParticleStore& particles) = 0;
+                     ParticleStore& particles, const Renormalisation* taylor_gradient = nullptr) = 0;
 };
 
 /// Which law and its constants (scheme group of the namelist).

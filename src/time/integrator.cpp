@@ -77,6 +77,9 @@ Integrator::Integrator(const Parameters& params, MPI_Comm comm, const RestartSta
       shifting_(make_shifting({params.scheme.shifting, params.scheme.shifting_coefficient,
                                params.scheme.fickian_coefficient, params.scheme.kernel,
                                params.scheme.h_over_dr})),
+      shifting_matrices_(params.scheme.shifting_gradient == ShiftingGradient::corrected
+                             ? gradient_correction_->matrices()
+                             : nullptr),
       pressure_solver_(comm, params.ppe),
       flow_control_(params.physics.bulk_velocity,
                     fluid_volume(channel_.particles, channel_.particles.size()) /
@@ -800,7 +803,7 @@ void Integrator::shift_particles() {
   ScopedStage timer(times_, Stage::operators);
   if (shifting_->moves_particles())
     decomposition_.update_ghosts({&particles_.x, &particles_.y, &particles_.u, &particles_.v});
-  shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, particles_);
+  shifting_->shift(neighbours_, channel_.box, report_.max_speed, dt_, particles_, shifting_matrices_);
 }
 
 

@@ -224,6 +224,7 @@ private:
   const Renormalisation* laplacian_matrices_;                 // the PPE Laplacian's, or nullptr
   WallStencil wall_stencil_;  // fluid around each wall particle (extrapolated wall rules)
   std::unique_ptr<ParticleShifting> shifting_;
+  const Renormalisation* shifting_matrices_;  // the shift's Taylor term's correction, or nullptr
   PressureSolver pressure_solver_;
   PressureSystem pressure_system_;
   FlowRateControl flow_control_;

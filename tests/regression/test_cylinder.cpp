@@ -1,6 +1,6 @@
 // A short cylinder run in a shortened channel: conservation of mass and flow rate, no fluid in
 // the walls, the time-averaged drag and lift against a stored baseline, and drag independent of
-// the free pressure level.
+// the free pressure level; the shift's Taylor-term gradient reaching the run.
 //
 // The baseline (tests/regression/baselines/cylinder_short.txt) holds the mean Cd and Cl over
 // steps 150-200 as this code computed them. Any change of the numerics moves them by more than
@@ -9,11 +9,14 @@
 // and says why in its commit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <string>
+#include <vector>
 
 #include "diagnostics/forces.hpp"
 #include "input/parameters.hpp"
@@ -84,4 +87,29 @@ TEST(Cylinder, DragDoesNotDependOnThePressureLevel) {
   EXPECT_NEAR(after.x(), before.x(), 1e-9 * std::fabs(before.x()));
   EXPECT_NEAR(after.y(), before.y(), 1e-9 * std::fabs(before.x()));
   EXPECT_GT(std::fabs(before.x()), 0.1);
+}
+
+// scheme.shifting_gradient reaches the shift: the corrected Taylor term moves the run's
+// velocities off the plain one's (it would not, were the run's matrices not passed on), by a
+// small amount (the two gradients differ by the disorder's error, a share of a shift that is
+// itself a fraction of a spacing).
+TEST(Cylinder, ShiftingGradientChoiceReachesTheTaylorTerm) {
+  Simulation plain(short_cylinder({"scheme.scheme=modern"}), MPI_COMM_WORLD);
+  Simulation corrected(short_cylinder({"scheme.scheme=modern", "scheme.shifting_gradient=corrected"}), MPI_COMM_WORLD);
+  for (int step = 0; step < 30; ++step) {
+    ASSERT_FALSE(plain.step().has_value());
+    ASSERT_FALSE(corrected.step().has_value());
+  }
+  const ParticleStore &a = plain.particles(), &b = corrected.particles();
+  ASSERT_EQ(a.size(), b.size());
+  std::vector<std::size_t> index_of_id(b.size());  // the runs' cell sorts may order them apart
+  for (std::size_t i = 0; i < b.size(); ++i) index_of_id.at(b.id[i]) = i;
+  double largest = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::size_t j = index_of_id.at(a.id[i]);
+    if (a.kind[i] == Kind::fluid) largest = std::max(largest, std::hypot(a.u[i] - b.u[j], a.v[i] - b.v[j]));
+  }
+  std::printf("largest velocity difference after 30 steps, corrected against plain Taylor term: %.3e U0\n", largest);
+  EXPECT_GT(largest, 1e-9);
+  EXPECT_LT(largest, 0.05);
 }

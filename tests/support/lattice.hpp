@@ -110,7 +110,7 @@ struct GradedPeriodicLattice {
     CellList cells(box, k.support_over_h() * h / 2);  // one smallest support wide
     cells.bin(particles.x, particles.y);
     build_neighbour_list(cells, box, particles.x, particles.y, particles.h, k.support_over_h(), list);
-    k.visit(h, [&](auto kk) { fill_kernel_gradients(kk, particles.h, list); });
+    k.visit(h, [&](auto kk) { fill_kernel_gradients(kk, particles.h, list, true); });  // W: 'zero_sum'
   }
   bool fine(std::size_t a) const { return particles.level[a] == 1; }
   std::size_t size() const { return particles.size(); }

@@ -101,6 +101,8 @@ TEST(Namelist, ErrorsNameFileLineAndKey) {
        ":3: key 'time.initial_velocity_file': no such file"},
       {"initial_file_unused", "&time\n\n initial_velocity_file = 'nowhere.h5'\n/\n",
        ":3: key 'time.initial_velocity_file': is read only with time.initial_velocity = 'interpolated'"},
+      {"taylor_gradient_uncorrected", "&scheme\n shifting = 'xu2009'\n shifting_gradient = 'corrected'\n/\n",
+       ":3: key 'scheme.shifting_gradient': 'corrected' takes the gradient correction of the operators"},
   };
   for (const auto& c : cases) {
     const std::string message = load_error(c.name, c.text);

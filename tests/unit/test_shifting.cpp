@@ -1,16 +1,19 @@
 // Particle shifting (Xu, Stansby & Laurence 2009; the Fickian law of Lind et al. 2012): no
 // shift on a perfect lattice, and on a perturbed lattice the shift makes the particle
 // distribution more uniform (smaller spread of the kernel sum) and keeps a uniform velocity
-// field unchanged.
+// field unchanged; the Taylor term with the corrected gradient carries a linear velocity field
+// to the shifted position exactly, across a zone face too.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "sph/gradient_correction.hpp"
 #include "sph/shifting.hpp"
 #include "support/lattice.hpp"
 
 using namespace isph;
+using isph::test::GradedPeriodicLattice;
 using isph::test::PeriodicLattice;
 
 namespace {
@@ -111,4 +114,49 @@ TEST(Shifting, NoneLeavesParticlesAlone) {
   const auto x0 = L.particles.x;
   law(ShiftingLaw::none, L)->shift(L.list, L.box, 1.0, 0.01, L.particles);
   EXPECT_EQ(L.particles.x, x0);
+}
+
+// A linear velocity field on a disordered graded set (a fine strip, two zone faces): after the
+// shift, u_a must be the field at the particle's new position. With the corrected gradient
+// (either correction) the Taylor term is exact; the plain gradient misses by the error of a
+// disordered, one-sided sum, largest at the faces. Particles within a support of the periodic
+// square's edges, where the linear field wraps, are not checked.
+TEST_P(Laws, CorrectedTaylorTermCarriesALinearFieldExactlyAcrossZoneFaces) {
+  auto field_u = [](double x, double y) { return 0.2 + 0.7 * x - 0.4 * y; };
+  auto field_v = [](double x, double y) { return -0.1 + 0.3 * x - 0.7 * y; };
+  // `taylor`: the correction of the Taylor term's gradient ('none': the plain gradient).
+  auto largest_error = [&](Correction taylor, bool faces_only) {
+    GradedPeriodicLattice G(40, 1.3, 0.4, 0.6, 0.15, 5);
+    ParticleStore& s = G.particles;
+    for (std::size_t a = 0; a < G.size(); ++a) {
+      s.u[a] = field_u(s.x[a], s.y[a]);
+      s.v[a] = field_v(s.x[a], s.y[a]);
+    }
+    const std::unique_ptr<GradientCorrection> correction = make_gradient_correction(taylor);
+    correction->update(G.list, s.volume);
+    const auto x0 = s.x, y0 = s.y;
+    ShiftingChoice c;
+    c.law = GetParam();
+    c.h_over_dr = 1.3;
+    make_shifting(c)->shift(G.list, G.box, 1.0, 0.5 * G.h, s, correction->matrices());
+    double largest = 0, moved = 0;
+    const double margin = 0.15;  // above the coarse support, 3 h = 0.0975
+    for (std::size_t a = 0; a < G.size(); ++a) {
+      if (x0[a] < margin || x0[a] > 1 - margin || y0[a] < margin || y0[a] > 1 - margin) continue;
+      if (faces_only && std::min(std::fabs(x0[a] - 0.4), std::fabs(x0[a] - 0.6)) > 3 * G.h) continue;
+      const double x = x0[a] + G.box.wrap_dx(s.x[a] - x0[a]), y = s.y[a];
+      moved = std::max(moved, std::hypot(x - x0[a], y - y0[a]));
+      largest = std::max({largest, std::fabs(s.u[a] - field_u(x, y)), std::fabs(s.v[a] - field_v(x, y))});
+    }
+    EXPECT_GT(moved, 0.02 * G.dr);  // the shifts are not nil, so the Taylor term is exercised
+    return largest;
+  };
+  const double plain = largest_error(Correction::none, true);
+  const double corrected = largest_error(Correction::renormalised, false);
+  const double corrected_zero_sum = largest_error(Correction::zero_sum, false);
+  std::printf("largest |u - u(x + dr)| after the shift: plain (faces) %.3e, renormalised %.3e, zero sum %.3e\n",
+              plain, corrected, corrected_zero_sum);
+  EXPECT_LT(corrected, 1e-12);
+  EXPECT_LT(corrected_zero_sum, 1e-12);
+  EXPECT_GT(plain, 1e-4);  // the plain sum is wrong by far more: the test tells the two apart
 }

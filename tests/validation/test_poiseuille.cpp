@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <memory>
+#include <sstream>
 
 #include "time/simulation.hpp"
 
@@ -17,12 +19,26 @@ const std::vector<std::string> channel_keys = {
     "geometry.body=none",  "geometry.channel_height=1",  "geometry.upstream_length=0", "geometry.downstream_length=1.2",
     "physics.reynolds=10", "time.initial_velocity=rest", "time.t_end=4"};
 
+// Keys appended to every channel run from the environment, ISPH_TEST_CHANNEL_KEYS="K=V ..."
+// (space-separated): the tests' printed figures for a scheme variant, e.g.
+// ISPH_TEST_CHANNEL_KEYS="scheme.gradient_correction=zero_sum". The assertions are for the
+// keys as written here; a variant may fail them, and its figures are the measurement.
+std::vector<std::string> environment_keys() {
+  std::vector<std::string> keys;
+  if (const char* text = std::getenv("ISPH_TEST_CHANNEL_KEYS")) {
+    std::istringstream words(text);
+    for (std::string key; words >> key;) keys.push_back(key);
+  }
+  return keys;
+}
+
 // The channel with `keys` run to t = 4 (null after a failed step); `after_step` sees the run
 // after every step.
 std::unique_ptr<Simulation> run_channel(const std::vector<std::string>& keys,
                                         const std::function<void(const Simulation&)>& after_step = {}) {
   std::vector<std::string> all = channel_keys;
   all.insert(all.end(), keys.begin(), keys.end());
+  for (const std::string& key : environment_keys()) all.push_back(key);
   auto sim = std::make_unique<Simulation>(default_parameters(all), MPI_COMM_WORLD);
   while (sim->time() < 4.0 - 1e-12) {
     if (const auto problem = sim->step()) {
