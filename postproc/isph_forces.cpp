@@ -8,7 +8,11 @@
 // window of W time units after the transient, to show whether they drift over a long run.
 // lift_oscillates is yes (St measured), no (no shedding peak: St is not defined) or too_short
 // (a peak, but fewer than min_periods_for_st periods of it in the window); st is NaN unless
-// yes, and lift_peak_st is the spectral peak either way.
+// yes, and lift_peak_st is the spectral peak either way. Cycle by cycle (time_series.hpp,
+// lift_cycles), where the lift oscillates, the lift's cycles in the window go to RUN_DIR/force_cycles.csv (period, St,
+// amplitude, mean drag of each), their number, mean St (cycles over their duration) and the
+// range of St and amplitude to force_stats.txt.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -97,6 +101,9 @@ int main(int argc, char** argv) {
           << name << "_peak_to_peak = " << s.peak_to_peak;
     }
     const WindowStats cl = window_stats(t, forces.at("cl"), transient, t_end);
+    // Cycle by cycle, where the lift oscillates: how much the shedding period and the lift
+    // amplitude vary over the window.
+    std::vector<LiftCycle> cycles;
     try {
       const double duration = t_end - transient;
       const Spectrum lift = amplitude_spectrum(t, forces.at("cl"), transient, t_end, pad, 1.5 / duration);
@@ -107,6 +114,7 @@ int main(int argc, char** argv) {
       out << "\nlift_oscillates = " << verdict << "\nlift_periods_in_window = " << periods
           << "\nmin_periods_for_st = " << min_periods
           << "\ncl_peak_variance_share = " << peak_variance_share(lift, cl.rms);
+      if (verdict != std::string("no")) cycles = lift_cycles(t, forces.at("cl"), forces.at("cd"), transient, t_end);
       const Spectrum drag = amplitude_spectrum(t, forces.at("cd"), transient, t_end, pad, 1.5 / duration);
       // Uncertainty: the spread of the peak between the two halves of the window.
       const double middle = 0.5 * (transient + t_end);
@@ -130,7 +138,28 @@ int main(int argc, char** argv) {
     } catch (const std::runtime_error& e) {
       out << "\nlift_oscillates = no\nst = nan\nspectrum = " << e.what();
     }
+    out << "\nlift_cycles = " << cycles.size();
+    if (!cycles.empty()) {
+      double duration = 0, amplitude = 0, st_min = INFINITY, st_max = 0, a_min = INFINITY, a_max = 0;
+      for (const LiftCycle& c : cycles) {
+        duration += c.period();
+        amplitude += c.cl_amplitude() / cycles.size();
+        st_min = std::min(st_min, D / (U0 * c.period()));
+        st_max = std::max(st_max, D / (U0 * c.period()));
+        a_min = std::min(a_min, c.cl_amplitude());
+        a_max = std::max(a_max, c.cl_amplitude());
+      }
+      out << "\nst_cycles = " << cycles.size() * D / (U0 * duration) << "\nst_cycle_min = " << st_min
+          << "\nst_cycle_max = " << st_max << "\ncl_amplitude_cycles = " << amplitude
+          << "\ncl_amplitude_cycle_min = " << a_min << "\ncl_amplitude_cycle_max = " << a_max;
+    }
     out << "\n";
+    std::ostringstream cycle_csv;
+    cycle_csv << std::setprecision(8) << "t_start,t_end,period,st,cl_min,cl_max,cl_amplitude,cd_mean\n";
+    for (const LiftCycle& c : cycles)
+      cycle_csv << c.t_start << ',' << c.t_end << ',' << c.period() << ',' << D / (U0 * c.period()) << ','
+                << c.cl_min << ',' << c.cl_max << ',' << c.cl_amplitude() << ',' << c.cd_mean << '\n';
+    isph::write_text_atomically(dir + "/force_cycles.csv", cycle_csv.str());
     if (window_length > 0)
       isph::write_text_atomically(dir + "/force_windows.csv",
                                   window_table(t, forces, transient, t_end, window_length, pad, D / U0));

@@ -106,6 +106,40 @@ WindowStats window_stats(const std::vector<double>& t, const std::vector<double>
   return s;
 }
 
+std::vector<LiftCycle> lift_cycles(const std::vector<double>& t, const std::vector<double>& cl,
+                                   const std::vector<double>& cd, double t0, double t1) {
+  std::vector<LiftCycle> cycles;
+  const WindowStats lift = window_stats(t, cl, t0, t1);
+  if (lift.samples < 4 || !(lift.rms > 0)) return cycles;
+  const double mean = lift.mean, low = mean - 0.5 * lift.rms;
+  bool armed = false, open = false;  // below `low` since the last crossing; a cycle begun
+  LiftCycle cycle;
+  double drag_weight = 0, drag_sum = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t[i - 1] < t0 || t[i] > t1) continue;
+    if (armed && cl[i - 1] < mean && cl[i] >= mean) {
+      const double crossing = t[i - 1] + (t[i] - t[i - 1]) * (mean - cl[i - 1]) / (cl[i] - cl[i - 1]);
+      if (open) {
+        cycle.t_end = crossing;
+        cycle.cd_mean = drag_sum / drag_weight;
+        cycles.push_back(cycle);
+      }
+      open = true;
+      armed = false;
+      cycle = LiftCycle{crossing, crossing, cl[i], cl[i], 0};
+      drag_weight = drag_sum = 0;
+    }
+    if (cl[i] < low) armed = true;
+    if (open) {
+      cycle.cl_min = std::min(cycle.cl_min, cl[i]);
+      cycle.cl_max = std::max(cycle.cl_max, cl[i]);
+      drag_weight += t[i] - t[i - 1];
+      drag_sum += (t[i] - t[i - 1]) * cd[i];
+    }
+  }
+  return cycles;
+}
+
 double detect_transient_end(const std::vector<double>& t, const std::vector<double>& cd,
                             const std::vector<double>& cl, double tolerance) {
   if (t.size() < 8) return t.empty() ? 0 : t.front();

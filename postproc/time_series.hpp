@@ -40,4 +40,20 @@ WindowStats window_stats(const std::vector<double>& t, const std::vector<double>
 double detect_transient_end(const std::vector<double>& t, const std::vector<double>& cd,
                             const std::vector<double>& cl, double tolerance = 5e-3);
 
+/// One cycle of the lift: from one upward crossing of its window mean to the next (each
+/// crossing time interpolated linearly between the samples around it), with the lift's
+/// extremes and the drag's time-weighted mean over it.
+struct LiftCycle {
+  double t_start = 0, t_end = 0;
+  double cl_min = 0, cl_max = 0, cd_mean = 0;
+  double period() const { return t_end - t_start; }
+  double cl_amplitude() const { return 0.5 * (cl_max - cl_min); }
+};
+/// The complete lift cycles in [t0, t1]. An upward crossing counts only after the lift has
+/// been below the mean by half its rms since the last one, so that noise about the mean does
+/// not split a cycle; a record without such swings has no cycles. Pure noise about a mean has
+/// such swings too: the caller decides first that the lift oscillates (spectrum.hpp).
+std::vector<LiftCycle> lift_cycles(const std::vector<double>& t, const std::vector<double>& cl,
+                                   const std::vector<double>& cd, double t0, double t1);
+
 }  // namespace isph::post

@@ -24,6 +24,11 @@ verdict=$(sed -n 's/^lift_oscillates = //p' "$run/force_stats.txt")
 case "$verdict" in no|too_short) ;; *) fail "lift_oscillates = '$verdict' on a 0.8-unit start-up";; esac
 grep -q '^st = nan$' "$run/force_stats.txt" || fail "St reported where the lift does not oscillate for long enough"
 grep -q '^lift_peak_st = ' "$run/force_stats.txt" || fail "no lift_peak_st"
+# No oscillation, no cycles (force_cycles.csv holds its header only).
+[ "$verdict" = yes ] || [ "$verdict" = too_short ] || grep -q '^lift_cycles = 0$' "$run/force_stats.txt" \
+  || fail "lift cycles counted where the lift does not oscillate"
+[ "$(head -1 "$run/force_cycles.csv")" = "t_start,t_end,period,st,cl_min,cl_max,cl_amplitude,cd_mean" ] \
+  || fail "no force_cycles.csv header"
 
 "$bin/isph-recirculation" "$run" >"$work/recirc.out" || fail "isph-recirculation failed"
 grep -q '^reversed_flow = ' "$run/recirculation.txt" || fail "no recirculation result"

@@ -1,6 +1,6 @@
 // Post-processing cores: the Strouhal number of a noisy, unevenly sampled sinusoid (FFTW), the
 // recirculation length of a profile with a known root (GSL B-spline fit), force statistics and
-// the transient detector.
+// the transient detector, the lift's cycles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -161,6 +161,46 @@ TEST(ForceStatistics, MeanRmsAndPeakToPeakOfASinusoid) {
   EXPECT_NEAR(s.mean, 2.0, 1e-3);
   EXPECT_NEAR(s.rms, 0.5 / std::sqrt(2.0), 1e-3);
   EXPECT_NEAR(s.peak_to_peak, 1.0, 1e-3);
+}
+
+// A lift whose frequency drifts from 0.24 to 0.26 and whose amplitude falls from 0.5 to 0.4
+// over the window, with noise of 4 % of the amplitude about its zero and uneven steps: each
+// cycle's period and amplitude must be those of the signal at the cycle's middle, the noise
+// must not split a cycle, and the drag at twice the frequency averages to its mean per cycle.
+TEST(ForceStatistics, LiftCyclesFollowADriftingPeriodAndAmplitude) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> noise(-0.02, 0.02);
+  const double t0 = 10, t1 = 110;
+  auto frequency = [&](double t) { return 0.24 + 0.02 * (t - t0) / (t1 - t0); };
+  auto amplitude = [&](double t) { return 0.5 - 0.1 * (t - t0) / (t1 - t0); };
+  auto phase = [&](double t) {  // 2 pi times the integral of the frequency from t0
+    return 2 * M_PI * (0.24 * (t - t0) + 0.01 * (t - t0) * (t - t0) / (t1 - t0));
+  };
+  const std::vector<double> t = uneven_times(120.0, 0.01, rng);
+  std::vector<double> cl(t.size()), cd(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    cl[i] = 0.1 + amplitude(t[i]) * std::sin(phase(t[i]) + 0.3) + noise(rng);
+    cd[i] = 3.0 + 0.1 * std::sin(2 * (phase(t[i]) + 0.3)) + noise(rng);
+  }
+  const std::vector<LiftCycle> cycles = lift_cycles(t, cl, cd, t0, t1);
+  // The window holds (phase(t1) - phase(t0)) / 2 pi = 25 periods: 24 complete cycles between
+  // its upward crossings.
+  ASSERT_EQ(cycles.size(), 24u);
+  double worst_period = 0, worst_amplitude = 0, worst_drag = 0;
+  for (const LiftCycle& c : cycles) {
+    const double middle = 0.5 * (c.t_start + c.t_end);
+    worst_period = std::max(worst_period, std::fabs(c.period() * frequency(middle) - 1));
+    worst_amplitude = std::max(worst_amplitude, std::fabs(c.cl_amplitude() - amplitude(middle)));
+    worst_drag = std::max(worst_drag, std::fabs(c.cd_mean - 3.0));
+    EXPECT_GE(c.t_start, t0);
+    EXPECT_LE(c.t_end, t1);
+  }
+  std::printf("lift cycles: %zu, worst period error %.4f, amplitude error %.4f, drag mean error %.4f\n",
+              cycles.size(), worst_period, worst_amplitude, worst_drag);
+  EXPECT_LT(worst_period, 0.02);     // two crossings, each off by noise / slope ~ 0.005 periods
+  EXPECT_LT(worst_amplitude, 0.03);  // the extremes carry at most the noise's 0.02
+  EXPECT_LT(worst_drag, 0.01);
+  for (std::size_t k = 1; k < cycles.size(); ++k) EXPECT_DOUBLE_EQ(cycles[k].t_start, cycles[k - 1].t_end);
 }
 
 TEST(ForceStatistics, TransientEndsWhenTheDecayHasDiedOut) {
