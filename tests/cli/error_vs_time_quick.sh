@@ -47,7 +47,7 @@ for _ in $(seq 3000); do
   kill -0 $call 2>/dev/null || break
   sleep 0.1
 done
-# The whole session: mpirun puts each rank in a process group of its own, so killing the
+# The whole process session (pkill -s): mpirun puts each rank in a process group of its own, so killing the
 # call's group would leave the ranks running on (holding the folder's lock) for seconds.
 pkill -KILL -s $call 2>/dev/null
 wait $call 2>/dev/null
