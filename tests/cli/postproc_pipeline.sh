@@ -30,6 +30,41 @@ grep -q '^lift_peak_st = ' "$run/force_stats.txt" || fail "no lift_peak_st"
 [ "$(head -1 "$run/force_cycles.csv")" = "t_start,t_end,period,st,cl_min,cl_max,cl_amplitude,cd_mean" ] \
   || fail "no force_cycles.csv header"
 
+# --window-end: the statistics of the run read up to t = T1 equal those of a copy of the run
+# whose forces.csv ends at T1 (T1 the t, column 2, of the row three quarters down the file),
+# written to --out, the run's own left as they were.
+t1=$(awk -F, -v row="$(( $(wc -l <"$run/forces.csv") * 3 / 4 ))" 'NR == row { print $2 }' "$run/forces.csv")
+cut="$work/cut_run"
+cp -r "$run" "$cut"
+awk -F, -v t1="$t1" 'NR == 1 || $2 + 0 <= t1 + 0' "$run/forces.csv" >"$cut/forces.csv"
+"$bin/isph-forces" "$cut" --transient 0.4 >/dev/null || fail "isph-forces failed on the cut copy"
+cp "$run/force_stats.txt" "$work/run_stats_before"
+"$bin/isph-forces" "$run" --transient 0.4 --window-end "$t1" --out "$work/window" >/dev/null ||
+  fail "isph-forces --window-end --out failed"
+cmp -s "$run/force_stats.txt" "$work/run_stats_before" || fail "--out wrote into the run's folder"
+grep -q '^window_end_from = command line$' "$work/window/force_stats.txt" || fail "--window-end not reported"
+grep -v '^window_end_from' "$work/window/force_stats.txt" >"$work/window_stats"
+grep -v '^window_end_from' "$cut/force_stats.txt" >"$work/cut_stats"
+cmp -s "$work/window_stats" "$work/cut_stats" ||
+  { diff "$work/window_stats" "$work/cut_stats"; fail "--window-end differs from the run cut at t = $t1"; }
+cmp -s "$work/window/force_cycles.csv" "$cut/force_cycles.csv" || fail "--window-end cycles differ from the cut run's"
+if cmp -s "$work/window_stats" <(grep -v '^window_end_from' "$run/force_stats.txt"); then
+  fail "--window-end gave the whole run's statistics"; fi
+# Bad options: exit 2 (or 1 for a window the run does not hold), a message naming the option, nothing written.
+for bad_args in "--transient abc" "--transient -1" "--window-end 0.4x" "--pad two" "--windows 0"; do
+  # shellcheck disable=SC2086
+  if "$bin/isph-forces" "$run" $bad_args --out "$work/bad_opt" >"$work/bad_opt.out" 2>&1; then
+    fail "isph-forces accepted $bad_args"; fi
+  grep -q "isph-forces: ${bad_args%% *}" "$work/bad_opt.out" || { cat "$work/bad_opt.out"; fail "no message naming ${bad_args%% *}"; }
+done
+for bad_args in "--window-end 99" "--transient 0.6 --window-end 0.5"; do
+  # shellcheck disable=SC2086
+  if "$bin/isph-forces" "$run" $bad_args --out "$work/bad_opt" >"$work/bad_opt.out" 2>&1; then
+    fail "isph-forces accepted $bad_args"; fi
+  grep -q "isph-forces: error: --window-end" "$work/bad_opt.out" || { cat "$work/bad_opt.out"; fail "no message for $bad_args"; }
+done
+[ ! -e "$work/bad_opt" ] || fail "isph-forces made its --out folder for bad options"
+
 "$bin/isph-recirculation" "$run" >"$work/recirc.out" || fail "isph-recirculation failed"
 grep -q '^reversed_flow = ' "$run/recirculation.txt" || fail "no recirculation result"
 [ "$(wc -l <"$run/centreline.csv")" -gt 20 ] || fail "centreline.csv too short"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # studies/scheme_screen --wall-limit: a variant run in legs (each stopped by the wall limit and
 # continued from its own restart by the same command) reports what one uninterrupted run of it
-# reports, number for number (restarts are exact); the call after its end reuses it.
+# reports, number for number (restarts are exact); the call after its end reuses it; and
+# --baseline reports another run over the same window only, whatever that run holds after it.
 # A short square channel from a state at t = 0.1, too short to shed: this checks the legs, not St.
 # One core (taskset), so one rank: a one-rank continuation replays to its restart exactly.
 # Usage: scheme_screen_legs.sh BUILD_DIR SOURCE_DIR
@@ -47,5 +48,39 @@ cmp -s <(history "$work/whole/square_re100_legs/forces.csv") <(history "$work/le
 screen "$work/legs" --wall-limit 0.3 >"$work/again.txt" 2>"$work/again.log"
 grep -q ": reusing " "$work/again.log" || { echo "FAIL: the call after the end did not reuse the run"; cat "$work/again.log"; fail=1; }
 [ "$(strip "$work/again.txt")" = "$(strip "$work/legs.txt")" ] || { echo "FAIL: the reused report differs"; fail=1; }
+# --baseline: the uninterrupted run with rows of another flow appended after t = 0.5 (every
+# row after t = 0.3 again, 0.2 later, with twice the drag) reports what the variant reports
+# over t = 0.3-0.5; a baseline that ends before t = 0.5 is not reported; with a step span,
+# --baseline is refused.
+extended="$work/extended"
+cp -r "$work/whole/square_re100_legs" "$extended"
+/usr/bin/python3 - "$extended/forces.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+names = list(rows[0])
+later = [dict(r, t=repr(float(r["t"]) + 0.2), step=str(int(r["step"]) + len(rows)), cd=repr(2 * float(r["cd"])))
+         for r in rows if float(r["t"]) > 0.3]
+with open(sys.argv[1], "w", newline="") as f:
+    w = csv.DictWriter(f, names, lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows + later)
+PY
+screen "$work/legs" --wall-limit 0.3 --baseline "$extended" >"$work/baseline.txt" 2>"$work/baseline.log" ||
+  { echo "FAIL: the screen with --baseline exited non-zero"; cat "$work/baseline.log"; fail=1; }
+unnamed() { grep "^$1 " "$work/baseline.txt" | sed "s/^$1  *//; s/ ms\/step .*//"; }
+if [ -z "$(unnamed baseline)" ] || [ "$(unnamed baseline)" != "$(unnamed legs)" ]; then
+  echo "FAIL: the baseline over the same window differs from the variant:"; cat "$work/baseline.txt"; fail=1
+fi
+short_base="$work/short_base"
+cp -r "$work/whole/square_re100_legs" "$short_base"
+awk -F, 'NR == 1 {for (i = 1; i <= NF; ++i) if ($i == "t") c = i} NR == 1 || $c + 0 < 0.45' \
+  "$work/whole/square_re100_legs/forces.csv" >"$short_base/forces.csv"
+screen "$work/legs" --wall-limit 0.3 --baseline "$short_base" >"$work/short_base.txt" 2>/dev/null
+grep -q "^baseline  *not reported: .*--window-end" "$work/short_base.txt" ||
+  { echo "FAIL: a baseline ending before the window's end was reported:"; cat "$work/short_base.txt"; fail=1; }
+if ISPH_BUILD="$build" bash "$src/studies/scheme_screen" --baseline "$extended" "$case_file" \
+     "$work/start/restart.h5" 10 legs "$short" >/dev/null 2>"$work/steps_base.log"; then
+  echo "FAIL: --baseline with a step span was accepted"; fail=1; fi
+grep -q "needs a span t=T_END/T_FROM" "$work/steps_base.log" || { echo "FAIL: no message for --baseline with steps"; fail=1; }
 [ $fail -eq 0 ] && echo "ok: $stops legs stopped by the wall limit, then $(cat "$work/legs.txt")"
 exit $fail
