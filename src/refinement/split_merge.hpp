@@ -26,7 +26,7 @@
 // spacing is refused (the next most compact one is tried): a centroid keeps the first moment but may
 // fall beside a coarse particle or another group's centroid. A
 // candidate without a group waits for the next adaptation (a few fine particles ride in the coarse band
-// meanwhile, with their own h and volume, which the operators take as they are).
+// until then, with their own h and volume, which the operators take as they are).
 //
 // Strays (refinement.strays = 'absorb'): a fine particle that a shear layer sheds alone finds
 // no three others of its level and rides on far from its zone (at Re = 100, D/40 particles
